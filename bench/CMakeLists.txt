@@ -1,0 +1,7 @@
+find_package(benchmark REQUIRED)
+find_package(Threads REQUIRED)
+foreach(area rt hal learner sim)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()

@@ -1,0 +1,76 @@
+// The joint bus: what the real-time loop reads joint states from and writes joint commands to.
+// The SocketCAN transport (hal::can::SocketCanBus) and the simulated plant (sim::PlantBus) both sit
+// behind this interface, so the executor code is the same on the robot and in simulation.
+//
+// RT rules: read() and write() are called once per tick; implementations must not allocate, lock,
+// or throw, and must return by the deadline (read) or within bounded time (write).
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+namespace lsps::hal {
+
+// Compile-time maximum number of joints on one bus (matches rt::DefaultCapacity::kMaxJoints).
+inline constexpr int kMaxJoints = 32;
+
+enum class JointStatus : std::uint8_t {
+  kOk = 0,     // a fresh reply arrived in this cycle
+  kStale = 1,  // no reply this cycle; the values are the last good ones
+  kFault = 2,  // stale for too many cycles, or the drive reported a fault: hold the safe posture
+};
+
+// Measured state of every joint on the bus, in SI units.
+struct JointState {
+  int joints = 0;
+  std::int64_t stamp_ns = 0;  // CLOCK_MONOTONIC time the newest reply was received
+  std::array<double, kMaxJoints> position_rad{};
+  std::array<double, kMaxJoints> velocity_rad_s{};
+  std::array<double, kMaxJoints> effort_Nm{};  // torque (or current converted to torque)
+  std::array<JointStatus, kMaxJoints> status{};
+
+  bool all_ok() const noexcept {
+    for (int j = 0; j < joints; ++j)
+      if (status[j] != JointStatus::kOk) return false;
+    return true;
+  }
+  bool any_fault() const noexcept {
+    for (int j = 0; j < joints; ++j)
+      if (status[j] == JointStatus::kFault) return true;
+    return false;
+  }
+};
+
+// MIT-mode (impedance) command per joint: tau = kp (q_des - q) + kd (v_des - v) + tau_ff.
+struct JointCommand {
+  int joints = 0;
+  std::array<double, kMaxJoints> position_rad{};
+  std::array<double, kMaxJoints> velocity_rad_s{};
+  std::array<double, kMaxJoints> kp_Nm_per_rad{};
+  std::array<double, kMaxJoints> kd_Nm_s_per_rad{};
+  std::array<double, kMaxJoints> torque_ff_Nm{};
+};
+
+enum class BusStatus : std::uint8_t {
+  kOk = 0,       // every joint answered
+  kPartial = 1,  // some joints are stale or faulted (see JointState::status)
+  kTimeout = 2,  // no joint answered by the deadline
+  kError = 3,    // transport error (counted by the implementation)
+  kClosed = 4,   // the bus or the plant was shut down
+};
+
+const char* to_string(BusStatus s) noexcept;
+
+class JointBus {
+ public:
+  virtual ~JointBus() = default;
+  // Number of joints this bus serves (fixed after construction).
+  virtual int joints() const noexcept = 0;
+  // Sends one command to every joint. Bounded time, never blocks on the far side.
+  virtual BusStatus write(const JointCommand& cmd) noexcept = 0;
+  // Collects replies until every joint answered or until deadline_ns (CLOCK_MONOTONIC), whichever
+  // is first, and updates `state` (fresh joints kOk, missing ones kStale / kFault).
+  virtual BusStatus read(JointState& state, std::int64_t deadline_ns) noexcept = 0;
+};
+
+}  // namespace lsps::hal

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Builds and runs every test suite of lsps: the README's second command calls this (after setup.sh),
+# and so does CI. Stages: dev (ASan+UBSan), tsan (concurrency tests), release (+ install and a
+# consumer project), cross builds under qemu (toolchain/), the SocketCAN VM bench (tests/vm/).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs=$(nproc)
+stage() { printf '\n=== %s ===\n' "$*"; }
+
+stage "dev: Debug, ASan + UBSan"
+cmake --preset dev >/dev/null
+cmake --build --preset dev -j"$jobs"
+ctest --preset dev -j"$jobs" -LE 'vm|cross'
+
+stage "tsan: lock-free channels and threads"
+cmake --preset tsan >/dev/null
+cmake --build --preset tsan -j"$jobs" --target lsps_tsan_tests
+ctest --preset tsan -j"$jobs" -L tsan
+
+stage "release: build, install, and a consumer project that links the installed package"
+cmake --preset release >/dev/null
+cmake --build --preset release -j"$jobs"
+ctest --preset release -j"$jobs" -L 'release|vm'
+prefix=$(mktemp -d)
+cmake --install build/release --prefix "$prefix" >/dev/null
+cmake -S tests/consumer -B build/consumer -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
+cmake --build build/consumer -j"$jobs"
+ctest --test-dir build/consumer --output-on-failure
+
+# Further stages each area owns: fuzzing (tests/stages/), cross builds under qemu (toolchain/).
+for script in tests/stages/*.sh toolchain/test-*.sh; do
+  [ -e "$script" ] || continue
+  stage "cross: $script"
+  bash "$script"
+done
+stage "all test stages passed"
