@@ -1,0 +1,24 @@
+# rt/: the real-time core. Depends on Eigen and the C++ standard library only; -fno-exceptions -fno-rtti.
+find_package(Threads REQUIRED)
+
+add_library(lsps_rt STATIC src/realtime.cpp)
+add_library(lsps::rt ALIAS lsps_rt)
+set_target_properties(lsps_rt PROPERTIES EXPORT_NAME rt)
+target_include_directories(lsps_rt PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(lsps_rt PUBLIC Eigen3::Eigen Threads::Threads PRIVATE $<BUILD_INTERFACE:lsps_warnings>)
+target_compile_features(lsps_rt PUBLIC cxx_std_17)
+target_compile_options(lsps_rt PRIVATE -fno-exceptions -fno-rtti)
+
+# The allocation probe: instrumentation that proves the RT thread does not allocate. Opt-in (it
+# interposes malloc), so it is its own static library that only test programs and apps link.
+add_library(lsps_alloc_probe STATIC alloc_probe/alloc_probe.cpp)
+add_library(lsps::alloc_probe ALIAS lsps_alloc_probe)
+set_target_properties(lsps_alloc_probe PROPERTIES EXPORT_NAME alloc_probe)
+target_include_directories(lsps_alloc_probe PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/alloc_probe/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(lsps_alloc_probe PRIVATE $<BUILD_INTERFACE:lsps_warnings>)
+
+install(TARGETS lsps_rt lsps_alloc_probe EXPORT lspsTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ alloc_probe/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

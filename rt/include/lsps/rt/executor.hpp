@@ -1,0 +1,298 @@
+// The policy executor: one call of tick() per control period. Allocation-free, lock-free and
+// exception-free; every size is bounded by the Capacity. Usable from our PeriodicLoop or from a
+// control stack's own real-time callback (libfranka-style control callback, ros2_control update()).
+//
+// Episode cycle (never blocks):
+//   holding   — command the hold posture; as soon as the learner has queued EpisodeParams and the
+//               rollout channel has a free slot, start the episode (in the same tick). Otherwise
+//               count "learner late" (or "rollout back-pressure") and keep holding.
+//   running   — step t < T: a_t = Θ φ_t, target = a_t or q_{t-1} + a_t, non-finite targets rejected
+//               (hold that joint), rate-limited by the velocity limit, clamped to position limits;
+//               the reward of step t-1 is taken from this tick's measurement. At t = T: the terminal
+//               reward, publish the rollout, go to returning.
+//   returning — back to the start posture per ResetMode, then holding.
+//   fault     — a bus fault (joints not ok): the in-flight rollout is published marked aborted, the
+//               last commanded posture is held; when the joints are ok again, returning.
+//
+// The task supplies the reward through a fixed-size functor with
+//   Scalar step_reward(int t, const JointVector& q_cmd_rad, const JointVector& q_meas_rad) noexcept;
+//   Scalar terminal_reward(const JointVector& q_meas_rad) noexcept;
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "lsps/rt/episode_params.hpp"
+#include "lsps/rt/executor_model.hpp"
+#include "lsps/rt/rollout_record.hpp"
+#include "lsps/rt/spsc_queue.hpp"
+
+namespace lsps::rt {
+
+enum class Phase : std::uint8_t { kHolding, kRunning, kReturning, kFault };
+
+enum class TickStatus : std::uint8_t {
+  kRunning,        // an action of the current episode was commanded
+  kEpisodeDone,    // this tick closed an episode and published its rollout
+  kHolding,        // holding, nothing to run yet (learner late or back-pressure counted)
+  kReturning,      // moving back to the start posture
+  kFault,          // bus fault: holding the last commanded posture
+  kNotInitialised, // init() was not called or failed
+};
+
+struct ExecutorCounters {
+  std::uint64_t ticks = 0;
+  std::uint64_t episodes_started = 0;
+  std::uint64_t episodes_completed = 0;
+  std::uint64_t episodes_aborted = 0;
+  std::uint64_t learner_late_ticks = 0;         // holding because no EpisodeParams was queued
+  std::uint64_t rollout_backpressure_ticks = 0; // holding because the rollout channel was full
+  std::uint64_t params_rejected = 0;            // EpisodeParams of the wrong size or non-finite
+  std::uint64_t position_clamps = 0;
+  std::uint64_t velocity_clamps = 0;
+  std::uint64_t nonfinite_actions = 0;
+  std::uint64_t nonfinite_rewards = 0;
+  std::uint64_t fault_ticks = 0;
+};
+
+// Reward functor for tasks that score episodes elsewhere (all rewards zero).
+template <class Cap>
+struct NoReward {
+  using Scalar = typename Cap::Scalar;
+  using JointVector = typename Cap::JointVector;
+  Scalar step_reward(int, const JointVector&, const JointVector&) noexcept { return Scalar(0); }
+  Scalar terminal_reward(const JointVector&) noexcept { return Scalar(0); }
+};
+
+template <class Cap>
+class Executor {
+ public:
+  using Scalar = typename Cap::Scalar;
+  using JointVector = typename Cap::JointVector;
+  using ParamsChannel = SpscQueue<EpisodeParams<Cap>, Cap::kParamSlots>;
+  using RolloutChannel = SpscQueue<RolloutRecord<Cap>, Cap::kRolloutSlots>;
+
+  // `model` and the channels must outlive the executor. Starts in `returning` towards the start
+  // posture from `initial_q_cmd_rad` (the robot's posture now).
+  Status init(const ExecutorModel<Cap>& model, ParamsChannel& params_in,
+              RolloutChannel& rollouts_out, const JointVector& initial_q_cmd_rad) noexcept {
+    const Status st = model.validate();
+    if (!ok(st)) return st;
+    if (initial_q_cmd_rad.size() != model.size.joints) return Status::kInvalidSize;
+    if (!all_finite(initial_q_cmd_rad)) return Status::kNonFinite;
+    model_ = &model;
+    params_in_ = &params_in;
+    rollouts_out_ = &rollouts_out;
+    last_cmd_ = initial_q_cmd_rad;
+    action_.setZero(model.size.joints);
+    theta_.setZero(model.size.joints, model.size.features);
+    phase_ = Phase::kReturning;
+    record_ = nullptr;
+    step_ = 0;
+    counters_ = ExecutorCounters{};
+    return Status::kOk;
+  }
+
+  // One control period. `q_meas_rad`: the joints' measured positions this tick; `joints_ok`: false
+  // when the bus reports a stale-beyond-limit or faulted joint. Writes the command to `q_cmd_rad`.
+  template <class Task>
+  TickStatus tick(const JointVector& q_meas_rad, bool joints_ok, Task& task,
+                  JointVector& q_cmd_rad) noexcept {
+    if (model_ == nullptr) return TickStatus::kNotInitialised;
+    ++counters_.ticks;
+    TickStatus result = TickStatus::kHolding;
+    if (!joints_ok) {
+      ++counters_.fault_ticks;
+      if (phase_ == Phase::kRunning) abort_episode();
+      phase_ = Phase::kFault;
+    }
+    switch (phase_) {
+      case Phase::kFault:
+        if (joints_ok) {
+          phase_ = Phase::kReturning;
+          result = return_to_start();
+        } else {
+          result = TickStatus::kFault;
+        }
+        break;
+      case Phase::kReturning: result = return_to_start(); break;
+      case Phase::kHolding:
+        result = try_begin_episode() ? run_step(q_meas_rad, task) : TickStatus::kHolding;
+        break;
+      case Phase::kRunning: result = run_step(q_meas_rad, task); break;
+    }
+    q_cmd_rad = last_cmd_;
+    return result;
+  }
+
+  Phase phase() const noexcept { return phase_; }
+  int step() const noexcept { return step_; }
+  // The id of the running episode (or of the last one), for plants that reset per episode.
+  std::uint64_t episode_id() const noexcept { return episode_id_; }
+  const ExecutorCounters& counters() const noexcept { return counters_; }
+  const ExecutorModel<Cap>* model() const noexcept { return model_; }
+
+ private:
+  bool try_begin_episode() noexcept {
+    for (;;) {
+      EpisodeParams<Cap>* params = params_in_->try_peek();
+      if (params == nullptr) {
+        ++counters_.learner_late_ticks;
+        return false;
+      }
+      if (!params_match(*params)) {
+        ++counters_.params_rejected;
+        params_in_->release();
+        continue;
+      }
+      record_ = rollouts_out_->try_claim();
+      if (record_ == nullptr) {
+        ++counters_.rollout_backpressure_ticks;
+        return false;
+      }
+      theta_ = params->theta;
+      RolloutRecord<Cap>& r = *record_;
+      r.size = params->size;
+      r.episode_id = params->episode_id;
+      r.policy_version = params->policy_version;
+      r.evaluation = params->evaluation;
+      r.completed = false;
+      r.aborted = false;
+      r.reward_nonfinite = false;
+      r.steps = 0;
+      r.theta = params->theta;
+      r.latent_z = params->latent_z;
+      r.noise_e = params->noise_e;
+      r.start_q_cmd_rad = last_cmd_;
+      const int steps = model_->features.steps();
+      const int joints = model_->size.joints;
+      r.actions.resize(steps, joints);
+      r.q_cmd_rad.resize(steps, joints);
+      r.q_meas_rad.resize(steps, joints);
+      r.rewards.setZero(steps);
+      r.terminal_reward = Scalar(0);
+      r.position_clamps = r.velocity_clamps = r.nonfinite_actions = 0;
+      episode_id_ = params->episode_id;
+      params_in_->release();
+      ++counters_.episodes_started;
+      step_ = 0;
+      phase_ = Phase::kRunning;
+      return true;
+    }
+  }
+
+  bool params_match(const EpisodeParams<Cap>& p) const noexcept {
+    return p.size.joints == model_->size.joints && p.size.features == model_->size.features &&
+           ok(p.validate());
+  }
+
+  template <class Task>
+  TickStatus run_step(const JointVector& q_meas_rad, Task& task) noexcept {
+    RolloutRecord<Cap>& r = *record_;
+    if (step_ > 0) store_reward(r.rewards(step_ - 1), task.step_reward(step_ - 1, last_cmd_, q_meas_rad));
+    const int steps = model_->features.steps();
+    if (step_ == steps) {
+      store_reward(r.terminal_reward, task.terminal_reward(q_meas_rad));
+      r.steps = steps;
+      r.completed = true;
+      rollouts_out_->publish();
+      record_ = nullptr;
+      ++counters_.episodes_completed;
+      phase_ = Phase::kReturning;
+      return TickStatus::kEpisodeDone;
+    }
+    action_.noalias() = theta_ * model_->features.row(step_).transpose();
+    const bool increments = model_->action_mode == ActionMode::kIncrement;
+    const Scalar dt = model_->period_s;
+    for (int j = 0; j < model_->size.joints; ++j) {
+      Scalar target = increments ? last_cmd_(j) + action_(j) : action_(j);
+      if (!std::isfinite(static_cast<double>(target))) {
+        target = last_cmd_(j);
+        ++r.nonfinite_actions;
+        ++counters_.nonfinite_actions;
+      }
+      const Scalar max_step = model_->velocity_max_rad_s(j) * dt;
+      if (target - last_cmd_(j) > max_step) {
+        target = last_cmd_(j) + max_step;
+        ++r.velocity_clamps;
+        ++counters_.velocity_clamps;
+      } else if (last_cmd_(j) - target > max_step) {
+        target = last_cmd_(j) - max_step;
+        ++r.velocity_clamps;
+        ++counters_.velocity_clamps;
+      }
+      if (target > model_->position_max_rad(j)) {
+        target = model_->position_max_rad(j);
+        ++r.position_clamps;
+        ++counters_.position_clamps;
+      } else if (target < model_->position_min_rad(j)) {
+        target = model_->position_min_rad(j);
+        ++r.position_clamps;
+        ++counters_.position_clamps;
+      }
+      last_cmd_(j) = target;
+    }
+    r.actions.row(step_) = action_.transpose();
+    r.q_cmd_rad.row(step_) = last_cmd_.transpose();
+    r.q_meas_rad.row(step_) = q_meas_rad.transpose();
+    r.steps = ++step_;
+    return TickStatus::kRunning;
+  }
+
+  void store_reward(Scalar& slot, Scalar value) noexcept {
+    if (!std::isfinite(static_cast<double>(value))) {
+      record_->reward_nonfinite = true;
+      ++counters_.nonfinite_rewards;
+    }
+    slot = value;
+  }
+
+  void abort_episode() noexcept {
+    record_->aborted = true;
+    rollouts_out_->publish();
+    record_ = nullptr;
+    ++counters_.episodes_aborted;
+  }
+
+  TickStatus return_to_start() noexcept {
+    switch (model_->reset_mode) {
+      case ResetMode::kHoldLast: break;
+      case ResetMode::kJumpToStart: last_cmd_ = model_->start_posture_rad; break;
+      case ResetMode::kRampToStart: {
+        bool arrived = true;
+        const Scalar dt = model_->period_s;
+        for (int j = 0; j < model_->size.joints; ++j) {
+          const Scalar max_step = model_->velocity_max_rad_s(j) * dt;
+          const Scalar error = model_->start_posture_rad(j) - last_cmd_(j);
+          if (error > max_step) {
+            last_cmd_(j) += max_step;
+            arrived = false;
+          } else if (-error > max_step) {
+            last_cmd_(j) -= max_step;
+            arrived = false;
+          } else {
+            last_cmd_(j) = model_->start_posture_rad(j);
+          }
+        }
+        if (!arrived) return TickStatus::kReturning;
+        break;
+      }
+    }
+    phase_ = Phase::kHolding;
+    return TickStatus::kReturning;
+  }
+
+  const ExecutorModel<Cap>* model_ = nullptr;
+  ParamsChannel* params_in_ = nullptr;
+  RolloutChannel* rollouts_out_ = nullptr;
+  RolloutRecord<Cap>* record_ = nullptr;  // the claimed slot of the running episode
+  typename Cap::JointByFeature theta_;
+  JointVector action_;
+  JointVector last_cmd_;
+  Phase phase_ = Phase::kHolding;
+  int step_ = 0;
+  std::uint64_t episode_id_ = 0;
+  ExecutorCounters counters_{};
+};
+
+}  // namespace lsps::rt

@@ -1,0 +1,50 @@
+// Episode sampling (paper eq. 9 and Alg. 1): Z ~ N_{P,N}(0, I), E_jk ~ N(0, σ_j²), Θ = M + W Zᵀ + E.
+// One piece of code used by the learner on the robot and by the fast offline runners alike, so what
+// a benchmark measures is what runs on the robot. Allocation-free (fixed-capacity temporaries).
+// Draw order, fixed for reproducibility: Z column by column, then E column by column.
+#pragma once
+
+#include <cmath>
+
+#include "lsps/rt/episode_params.hpp"
+#include "lsps/rt/rng.hpp"
+
+namespace lsps::rt {
+
+template <class Cap>
+Status sample_episode(const PolicyParams<Cap>& policy, Rng& rng, std::uint64_t episode_id,
+                      EpisodeParams<Cap>& out) noexcept {
+  using Scalar = typename Cap::Scalar;
+  const Status st = policy.validate();
+  if (!ok(st)) return st;
+  const PolicySize& s = policy.size;
+  out.resize(s);
+  out.episode_id = episode_id;
+  out.policy_version = policy.version;
+  out.evaluation = false;
+  for (int c = 0; c < s.latent; ++c)
+    for (int r = 0; r < s.features; ++r) out.latent_z(r, c) = static_cast<Scalar>(rng.normal());
+  for (int c = 0; c < s.features; ++c)
+    for (int r = 0; r < s.joints; ++r)
+      out.noise_e(r, c) = static_cast<Scalar>(std::sqrt(static_cast<double>(policy.variance(r))) *
+                                              rng.normal());
+  out.theta = policy.mean + out.noise_e;
+  if (s.latent > 0) out.theta.noalias() += policy.projection * out.latent_z.transpose();
+  return Status::kOk;
+}
+
+// The noise-free mean policy Θ = M, for evaluation episodes.
+template <class Cap>
+Status mean_episode(const PolicyParams<Cap>& policy, std::uint64_t episode_id,
+                    EpisodeParams<Cap>& out) noexcept {
+  const Status st = policy.validate();
+  if (!ok(st)) return st;
+  out.resize(policy.size);
+  out.episode_id = episode_id;
+  out.policy_version = policy.version;
+  out.evaluation = true;
+  out.theta = policy.mean;
+  return Status::kOk;
+}
+
+}  // namespace lsps::rt
