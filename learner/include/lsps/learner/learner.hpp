@@ -1,0 +1,45 @@
+// The one interface every learning algorithm implements: propose the next episode's parameters,
+// update from a batch of finished rollouts. EM learners (PePPcEr, PoWER) sample Θ = M + W Zᵀ + E
+// with rt::sample_episode, the same code the robot side uses; CMA-ES proposes its own candidates.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+
+#include "lsps/learner/result.hpp"
+#include "lsps/learner/rollout.hpp"
+#include "lsps/rt/capacity.hpp"
+#include "lsps/rt/episode_params.hpp"
+#include "lsps/rt/rng.hpp"
+
+namespace lsps::learner {
+
+// The fixed capacity of the handoff types the learner fills (32 joints, 32 features, 12 latent).
+using Cap = rt::DefaultCapacity;
+using EpisodeParams = rt::EpisodeParams<Cap>;
+
+class Learner {
+ public:
+  virtual ~Learner() = default;
+
+  // Fills `out` with the next episode to run (Θ and the noise it was drawn with), drawing from `rng`.
+  virtual Result propose(rt::Rng& rng, EpisodeParams& out) = 0;
+
+  // One policy update from finished rollouts. On failure nothing changes and `error` says why;
+  // aborted rollouts are dropped and counted in `rejected_rollouts`.
+  virtual Result update(const RolloutBatch& batch) = 0;
+
+  // Θ of the noise-free policy (D × P): what an evaluation episode runs.
+  virtual Eigen::MatrixXd mean_theta() const = 0;
+
+  // Rollouts the algorithm expects per update (CMA-ES: exactly λ).
+  virtual int rollouts_per_update() const = 0;
+
+  virtual std::string name() const = 0;
+
+  // Number of successful updates so far.
+  virtual std::uint64_t version() const = 0;
+};
+
+}  // namespace lsps::learner

@@ -1,0 +1,33 @@
+// PePPcEr (paper Alg. 1): reward-weighted EM over the mean M, the synergy projection W and the
+// exploration variance (isotropic σ² or per joint σ_j²). See em_steps.hpp for the update order.
+#pragma once
+
+#include "lsps/learner/reward_weighted.hpp"
+
+namespace lsps::learner {
+
+struct PeppcerOptions {
+  RewardWeightedOptions common;
+  NoiseModel noise = NoiseModel::kDiagonal;
+  int em_iterations = 1;  // inner E/M sweeps of W and σ² per policy update (the paper: 1)
+};
+
+class Peppcer final : public RewardWeightedLearner {
+ public:
+  // initial.projection must not be all zero (W = 0 is a fixed point of the EM): use
+  // random_initial_policy() or ppca_from_demonstrations().
+  Peppcer(Eigen::MatrixXd features, LatentPolicy initial, PeppcerOptions options);
+  std::string name() const override;
+
+ protected:
+  Result step(const WeightedActions& data, const LatentPolicy& current, LatentPolicy& next) override;
+
+ private:
+  PeppcerOptions options_;
+};
+
+// M = initial_mean, W_ij ~ N(0, w_scale²) from an rt::Rng seeded with `seed`, σ_j² = variance.
+LatentPolicy random_initial_policy(const Eigen::MatrixXd& initial_mean, int latent, double variance,
+                                   double w_scale, std::uint64_t seed);
+
+}  // namespace lsps::learner

@@ -1,0 +1,66 @@
+// The common frame of the reward-weighted EM learners (PePPcEr, PoWER): checks and selects the
+// rollouts, computes the weights, runs the algorithm's M-steps, applies variance limits, and only
+// then replaces the policy, so a failed update leaves everything as it was.
+#pragma once
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "lsps/learner/em_steps.hpp"
+#include "lsps/learner/learner.hpp"
+#include "lsps/learner/weighting.hpp"
+#include "lsps/rt/policy_params.hpp"
+
+namespace lsps::learner {
+
+struct RewardWeightedOptions {
+  WeightingOptions weighting;
+  double variance_floor = 1e-12;  // σ_j² never below (against collapse of exploration)
+  double variance_ceiling = std::numeric_limits<double>::infinity();  // nor above (blow-up)
+  double ridge_relative = 1e-9;   // mean step ridge, relative to tr(Σ q φφᵀ/φᵀφ)/P
+  int rollouts_per_update = 30;
+};
+
+class RewardWeightedLearner : public Learner {
+ public:
+  // features: Φ, P × T (column t is φ_t); initial: M, W, σ² to start from. Throws
+  // std::invalid_argument on sizes beyond the rt capacity or invalid options.
+  RewardWeightedLearner(Eigen::MatrixXd features, LatentPolicy initial, RewardWeightedOptions options);
+
+  Result propose(rt::Rng& rng, EpisodeParams& out) override;
+  Result update(const RolloutBatch& batch) override;
+  Eigen::MatrixXd mean_theta() const override { return policy_.mean; }
+  int rollouts_per_update() const override { return options_.rollouts_per_update; }
+  std::uint64_t version() const override { return version_; }
+
+  const LatentPolicy& policy() const { return policy_; }
+  const Eigen::MatrixXd& features() const { return features_; }
+  const RewardWeightedOptions& common_options() const { return options_; }
+
+ protected:
+  // The algorithm's M-steps from the prepared data; writes the candidate policy (unclamped).
+  virtual Result step(const WeightedActions& data, const LatentPolicy& current, LatentPolicy& next) = 0;
+  void limit_variance(Eigen::VectorXd& v) const;
+
+ private:
+  void refresh_rt_policy();
+
+  Eigen::MatrixXd features_;
+  LatentPolicy policy_;
+  RewardWeightedOptions options_;
+  EliteMemory memory_;
+  rt::PolicyParams<Cap> rt_policy_;
+  std::uint64_t version_ = 0;
+  std::uint64_t next_episode_id_ = 1;
+};
+
+// Turns a batch into the weighted data of one update: drops aborted rollouts (counted in
+// `rejected`), checks the rest (sizes, finiteness), applies importance sampling and the weighting.
+// `used` receives the rollouts the data came from (for the memory).
+Result prepare_weighted_actions(const RolloutBatch& batch, const Eigen::MatrixXd& features,
+                                int joints, const EliteMemory& memory, const WeightingOptions& weighting,
+                                WeightedActions& data, std::vector<const Rollout*>& valid,
+                                int& rejected);
+
+}  // namespace lsps::learner

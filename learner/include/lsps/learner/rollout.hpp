@@ -1,0 +1,32 @@
+// One finished episode as the learner sees it (dynamic-size Eigen, not real-time). The RT side
+// publishes rt::RolloutRecord; rt_bridge.hpp converts it here, on the learner's side of the handoff.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+namespace lsps::learner {
+
+struct Rollout {
+  Eigen::MatrixXd theta;     // Θ (D × P) the episode executed: a_t = Θ φ_t
+  Eigen::MatrixXd latent_z;  // Z (P × N) it was drawn with; may be empty (CMA-ES, PoWER)
+  Eigen::MatrixXd noise_e;   // E (D × P) it was drawn with; may be empty
+  // Actions as executed, D × T (column t is a_t). Optional: when empty the learner uses Θ φ_t.
+  // On a robot they differ from Θ φ_t only if the executor clamped or rejected something.
+  Eigen::MatrixXd actions;
+  Eigen::VectorXd rewards;   // r_t, t = 1..T (length T)
+  double terminal_reward = 0.0;  // r_{T+1}
+  std::uint64_t episode_id = 0;
+  std::uint64_t policy_version = 0;
+  bool completed = true;        // all T steps ran
+  bool aborted = false;         // cut short by a fault: never used for learning
+  bool reward_nonfinite = false;
+
+  // R = Σ_t r_t + r_{T+1} (paper eq. 2).
+  double total_return() const { return rewards.sum() + terminal_reward; }
+};
+
+using RolloutBatch = std::vector<Rollout>;
+
+}  // namespace lsps::learner

@@ -1,0 +1,148 @@
+#include "lsps/learner/cmaes.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+#include <vector>
+
+namespace lsps::learner {
+
+Cmaes::Cmaes(Eigen::VectorXd mean0, CmaesOptions options)
+    : options_(options), mean_(std::move(mean0)), sigma_(options.sigma0) {
+  const Eigen::Index n_index = mean_.size();
+  if (n_index < 1 || !mean_.allFinite()) throw std::invalid_argument("CMA-ES: mean must be finite, N >= 1");
+  if (!(options_.sigma0 > 0.0) || !std::isfinite(options_.sigma0))
+    throw std::invalid_argument("CMA-ES: sigma0 is required and must be > 0");
+  const double n = static_cast<double>(n_index);
+  lambda_ = options_.lambda > 0 ? options_.lambda : 4 + static_cast<int>(std::floor(3.0 * std::log(n)));
+  if (lambda_ < 2) throw std::invalid_argument("CMA-ES: lambda must be >= 2");
+  mu_ = lambda_ / 2;
+  weights_.resize(mu_);
+  for (int i = 0; i < mu_; ++i)
+    weights_(i) = std::log((lambda_ + 1) / 2.0) - std::log(static_cast<double>(i + 1));
+  weights_ /= weights_.sum();
+  mueff_ = 1.0 / weights_.squaredNorm();
+
+  cc_ = (4.0 + mueff_ / n) / (n + 4.0 + 2.0 * mueff_ / n);
+  cs_ = (mueff_ + 2.0) / (n + mueff_ + 5.0);
+  c1_ = 2.0 / ((n + 1.3) * (n + 1.3) + mueff_);
+  cmu_ = std::min(1.0 - c1_, 2.0 * (mueff_ - 2.0 + 1.0 / mueff_) / ((n + 2.0) * (n + 2.0) + mueff_));
+  if (options_.separable) {
+    // Ros & Hansen 2008: a diagonal C has N instead of N²/2 degrees of freedom: learn faster.
+    const double factor = (n + 2.0) / 3.0;
+    c1_ = std::min(1.0, c1_ * factor);
+    cmu_ = std::min(1.0 - c1_, cmu_ * factor);
+  }
+  damps_ = 1.0 + 2.0 * std::max(0.0, std::sqrt((mueff_ - 1.0) / (n + 1.0)) - 1.0) + cs_;
+  chi_n_ = std::sqrt(n) * (1.0 - 1.0 / (4.0 * n) + 1.0 / (21.0 * n * n));
+
+  pc_ = Eigen::VectorXd::Zero(n_index);
+  ps_ = Eigen::VectorXd::Zero(n_index);
+  d_ = Eigen::VectorXd::Ones(n_index);
+  if (options_.separable) {
+    c_diag_ = Eigen::VectorXd::Ones(n_index);
+  } else {
+    c_ = Eigen::MatrixXd::Identity(n_index, n_index);
+    b_ = Eigen::MatrixXd::Identity(n_index, n_index);
+    decomposition_gap_ = static_cast<std::uint64_t>(std::max(1.0, std::floor(0.5 / ((c1_ + cmu_) * n))));
+  }
+  best_fitness_ = std::numeric_limits<double>::infinity();
+  best_x_ = mean_;
+}
+
+Eigen::MatrixXd Cmaes::ask(rt::Rng& rng) const {
+  const Eigen::Index n = mean_.size();
+  Eigen::MatrixXd z(n, lambda_);
+  for (Eigen::Index k = 0; k < lambda_; ++k)
+    for (Eigen::Index i = 0; i < n; ++i) z(i, k) = rng.normal();
+  Eigen::MatrixXd y = d_.asDiagonal() * z;  // D z
+  if (!options_.separable) y = b_ * y;      // B D z
+  return (sigma_ * y).colwise() + mean_;
+}
+
+Result Cmaes::tell(const Eigen::MatrixXd& x, const Eigen::VectorXd& fitness) {
+  const Eigen::Index n = mean_.size();
+  if (x.rows() != n || x.cols() != lambda_ || fitness.size() != lambda_)
+    return Result::failure("CMA-ES tell: expected " + std::to_string(lambda_) + " candidates of size " +
+                           std::to_string(n));
+  if (!x.allFinite() || !fitness.allFinite()) return Result::failure("CMA-ES tell: non-finite candidate or fitness");
+
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(lambda_));
+  std::iota(order.begin(), order.end(), Eigen::Index{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](Eigen::Index a, Eigen::Index b) { return fitness(a) < fitness(b); });
+
+  // Selected steps y_i = (x_i:λ − m) / σ.
+  Eigen::MatrixXd y(n, mu_);
+  for (int i = 0; i < mu_; ++i) y.col(i) = (x.col(order[static_cast<std::size_t>(i)]) - mean_) / sigma_;
+  const Eigen::VectorXd y_w = y * weights_;
+
+  // C^{-1/2} y_w = B D⁻¹ Bᵀ y_w (from the last decomposition, as in the lazy-update scheme).
+  Eigen::VectorXd c_inv_sqrt_yw;
+  if (options_.separable) {
+    c_inv_sqrt_yw = y_w.cwiseQuotient(d_);
+  } else {
+    c_inv_sqrt_yw = b_ * (b_.transpose() * y_w).cwiseQuotient(d_);
+  }
+  const Eigen::VectorXd ps = (1.0 - cs_) * ps_ + std::sqrt(cs_ * (2.0 - cs_) * mueff_) * c_inv_sqrt_yw;
+  const double gen = static_cast<double>(generation_ + 1);
+  const double ps_norm = ps.norm();
+  const bool hsig = ps_norm / std::sqrt(1.0 - std::pow(1.0 - cs_, 2.0 * gen)) / chi_n_ <
+                    1.4 + 2.0 / (static_cast<double>(n) + 1.0);
+  const Eigen::VectorXd pc = (1.0 - cc_) * pc_ + (hsig ? std::sqrt(cc_ * (2.0 - cc_) * mueff_) : 0.0) * y_w;
+  const double delta_h = hsig ? 0.0 : cc_ * (2.0 - cc_);
+  const double decay = 1.0 - c1_ - cmu_ + c1_ * delta_h;  // Σ w = 1
+
+  const double sigma = sigma_ * std::exp(cs_ / damps_ * (ps_norm / chi_n_ - 1.0));
+  if (!std::isfinite(sigma) || !(sigma > 0.0) || !pc.allFinite() || !ps.allFinite())
+    return Result::failure("CMA-ES tell: degenerate state (step size or paths not finite)");
+
+  if (options_.separable) {
+    Eigen::VectorXd c = decay * c_diag_ + c1_ * pc.cwiseAbs2() + cmu_ * (y.cwiseAbs2() * weights_);
+    if (!c.allFinite() || (c.array() <= 0.0).any()) return Result::failure("CMA-ES tell: covariance degenerate");
+    c_diag_ = std::move(c);
+  } else {
+    Eigen::MatrixXd c = decay * c_;
+    c.noalias() += c1_ * pc * pc.transpose();
+    c.noalias() += cmu_ * (y * weights_.asDiagonal() * y.transpose());
+    if (!c.allFinite()) return Result::failure("CMA-ES tell: covariance not finite");
+    c_ = std::move(c);
+  }
+  mean_ = mean_ + sigma_ * y_w;  // c_m = 1
+  sigma_ = sigma;
+  ps_ = ps;
+  pc_ = pc;
+  ++generation_;
+  if (fitness(order[0]) < best_fitness_) {
+    best_fitness_ = fitness(order[0]);
+    best_x_ = x.col(order[0]);
+  }
+  if (options_.separable) {
+    d_ = c_diag_.cwiseSqrt();
+  } else if (generation_ - last_decomposition_ >= decomposition_gap_) {
+    decompose();
+  }
+  return Result::success();
+}
+
+void Cmaes::decompose() {
+  c_ = 0.5 * (c_ + c_.transpose());  // keep it exactly symmetric
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(c_);
+  if (eig.info() == Eigen::Success) {
+    // Round-off can make a tiny eigenvalue negative; clamp to keep sampling well-defined.
+    const Eigen::VectorXd ev = eig.eigenvalues().cwiseMax(1e-300);
+    b_ = eig.eigenvectors();
+    d_ = ev.cwiseSqrt();
+  }
+  last_decomposition_ = generation_;
+}
+
+double Cmaes::condition() const {
+  const double mx = d_.maxCoeff(), mn = d_.minCoeff();
+  return (mx * mx) / (mn * mn);
+}
+
+}  // namespace lsps::learner

@@ -1,0 +1,234 @@
+#include "lsps/learner/em_steps.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace lsps::learner {
+namespace {
+
+bool finite(const Eigen::MatrixXd& m) { return m.allFinite(); }
+
+// Σ_h Σ_t q_{h,t}/s_t over each step: the per-step weight the mean step gives φ_t φ_tᵀ.
+Eigen::VectorXd step_weight_over_s(const WeightedActions& data, const Eigen::VectorXd& s) {
+  return data.weights.colwise().sum().transpose().cwiseQuotient(s);
+}
+
+Eigen::VectorXd squared_norms(const Eigen::MatrixXd& features) {
+  return features.colwise().squaredNorm().transpose();
+}
+
+// Posterior covariance of y for s = 1 and the gain G with E[y|a] = G (a − Mφ).
+struct Gain {
+  Eigen::MatrixXd cov_unit;  // Cov[y | a] / s
+  Eigen::MatrixXd gain;      // N × D
+};
+
+bool posterior_gain(const LatentPolicy& p, NoiseModel noise, Gain& out) {
+  const Eigen::Index n = p.projection.cols();
+  const Eigen::MatrixXd& w = p.projection;
+  if (noise == NoiseModel::kIsotropic) {
+    // Paper eq. 15: C = (σ² I + WᵀW)⁻¹, E[y|a] = C Wᵀ (a − Mφ), Cov = σ² s C.
+    const double sigma2 = p.variance.mean();
+    Eigen::MatrixXd m = w.transpose() * w;
+    m.diagonal().array() += sigma2;
+    Eigen::LLT<Eigen::MatrixXd> llt(m);
+    if (llt.info() != Eigen::Success) return false;
+    const Eigen::MatrixXd c = llt.solve(Eigen::MatrixXd::Identity(n, n));
+    out.gain = c * w.transpose();
+    out.cov_unit = sigma2 * c;
+  } else {
+    // Factor analysis: C = (I + WᵀΨ⁻¹W)⁻¹, E[y|a] = C WᵀΨ⁻¹ (a − Mφ), Cov = s C.
+    const Eigen::MatrixXd w_over_psi = p.variance.cwiseInverse().asDiagonal() * w;  // Ψ⁻¹W
+    Eigen::MatrixXd m = w.transpose() * w_over_psi;
+    m.diagonal().array() += 1.0;
+    Eigen::LLT<Eigen::MatrixXd> llt(m);
+    if (llt.info() != Eigen::Success) return false;
+    out.cov_unit = llt.solve(Eigen::MatrixXd::Identity(n, n));
+    out.gain = out.cov_unit * w_over_psi.transpose();
+  }
+  return out.gain.allFinite() && out.cov_unit.allFinite();
+}
+
+}  // namespace
+
+Result validate(const LatentPolicy& p) {
+  if (p.mean.size() == 0) return Result::failure("policy: empty mean");
+  if (p.projection.rows() != p.mean.rows() && p.projection.cols() > 0)
+    return Result::failure("policy: W has " + std::to_string(p.projection.rows()) +
+                           " rows, M has " + std::to_string(p.mean.rows()));
+  if (p.variance.size() != p.mean.rows()) return Result::failure("policy: variance size != joints");
+  if (!finite(p.mean) || !finite(p.projection) || !p.variance.allFinite())
+    return Result::failure("policy: non-finite parameter");
+  if ((p.variance.array() <= 0.0).any()) return Result::failure("policy: variance must be > 0");
+  return Result::success();
+}
+
+Result validate(const WeightedActions& d) {
+  const Eigen::Index p = d.features.rows(), t = d.features.cols();
+  const Eigen::Index h = static_cast<Eigen::Index>(d.actions.size());
+  if (h == 0) return Result::failure("empty batch: no rollouts to learn from");
+  if (p == 0 || t == 0) return Result::failure("no features");
+  if (d.weights.rows() != h || d.weights.cols() != t)
+    return Result::failure("weights are " + std::to_string(d.weights.rows()) + "x" +
+                           std::to_string(d.weights.cols()) + ", expected " + std::to_string(h) +
+                           "x" + std::to_string(t));
+  if (!finite(d.features)) return Result::failure("non-finite features");
+  if ((d.features.colwise().squaredNorm().array() <= 0.0).any())
+    return Result::failure("a feature vector is zero (phi^T phi = 0)");
+  const Eigen::Index joints = d.actions.front().rows();
+  for (Eigen::Index i = 0; i < h; ++i) {
+    const Eigen::MatrixXd& a = d.actions[static_cast<std::size_t>(i)];
+    if (a.rows() != joints || a.cols() != t)
+      return Result::failure("rollout " + std::to_string(i) + ": actions have the wrong size");
+    if (!finite(a)) return Result::failure("rollout " + std::to_string(i) + ": non-finite action");
+  }
+  if (!finite(d.weights)) return Result::failure("non-finite weight (NaN/Inf reward?)");
+  if ((d.weights.array() < 0.0).any()) return Result::failure("negative weight");
+  if (!(d.weights.sum() > 0.0)) return Result::failure("all weights are zero");
+  return Result::success();
+}
+
+Result update_mean(const WeightedActions& d, const Eigen::MatrixXd& previous_mean,
+                   double ridge_relative, Eigen::MatrixXd& mean) {
+  if (Result r = validate(d); !r) return r;
+  const Eigen::Index p = d.features.rows();
+  const Eigen::Index joints = d.actions.front().rows();
+  if (previous_mean.rows() != joints || previous_mean.cols() != p)
+    return Result::failure("mean step: previous mean has the wrong size");
+  const Eigen::VectorXd s = squared_norms(d.features);
+  // B = Φ diag(Σ_h q_ht / s_t) Φᵀ; A = Σ_h a_h diag(q_h / s) Φᵀ.
+  const Eigen::VectorXd b_weight = step_weight_over_s(d, s);
+  Eigen::MatrixXd b = d.features * b_weight.asDiagonal() * d.features.transpose();
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(joints, p);
+  Eigen::MatrixXd weighted_phi_t(d.features.cols(), p);  // diag(q_h / s) Φᵀ
+  for (std::size_t h = 0; h < d.actions.size(); ++h) {
+    const Eigen::VectorXd w = d.weights.row(static_cast<Eigen::Index>(h)).transpose().cwiseQuotient(s);
+    weighted_phi_t = w.asDiagonal() * d.features.transpose();
+    a.noalias() += d.actions[h] * weighted_phi_t;
+  }
+  b = 0.5 * (b + b.transpose());
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(b, Eigen::EigenvaluesOnly);
+  if (eig.info() != Eigen::Success) return Result::failure("mean step: eigen solver failed");
+  const double ev_min = eig.eigenvalues().minCoeff(), ev_max = eig.eigenvalues().maxCoeff();
+  if (!(ev_max > 0.0)) return Result::failure("mean step: singular system (sum of q phi phi^T = 0)");
+  const double lambda = std::max(ridge_relative * b.trace() / static_cast<double>(p),
+                                 ev_max * 1e-10 - ev_min);
+  Eigen::MatrixXd rhs = a;
+  if (lambda > 0.0) {
+    b.diagonal().array() += lambda;
+    rhs += lambda * previous_mean;
+  }
+  Eigen::LLT<Eigen::MatrixXd> llt(b);
+  if (llt.info() != Eigen::Success) return Result::failure("mean step: singular system");
+  Eigen::MatrixXd m = llt.solve(rhs.transpose()).transpose();  // B symmetric: M = rhs B⁻¹
+  if (!finite(m)) return Result::failure("mean step: non-finite result");
+  mean = std::move(m);
+  return Result::success();
+}
+
+PosteriorMoments posterior_moments(const LatentPolicy& policy, NoiseModel noise,
+                                   const Eigen::VectorXd& phi, const Eigen::VectorXd& action) {
+  Gain g;
+  PosteriorMoments out;
+  if (!posterior_gain(policy, noise, g)) return out;
+  const double s = phi.squaredNorm();
+  out.mean = g.gain * (action - policy.mean * phi);
+  out.second_moment = s * g.cov_unit + out.mean * out.mean.transpose();
+  return out;
+}
+
+Result update_projection_and_variance(const WeightedActions& d, NoiseModel noise,
+                                      const LatentPolicy& current, LatentPolicy& next) {
+  if (Result r = validate(d); !r) return r;
+  if (Result r = validate(current); !r) return r;
+  const Eigen::Index joints = current.mean.rows();
+  const Eigen::Index n = current.projection.cols();
+  if (d.actions.front().rows() != joints || d.features.rows() != current.mean.cols())
+    return Result::failure("projection step: data and policy sizes differ");
+  Gain g;
+  if (n > 0 && !posterior_gain(current, noise, g))
+    return Result::failure("E-step: singular posterior system");
+  const Eigen::VectorXd s = squared_norms(d.features);
+
+  // Sufficient statistics over (h, t) with w = q / s:
+  //   S_rz = Σ w r E[y]ᵀ, S_zz = Σ w E[y]E[y]ᵀ, S_rr = Σ w r∘r, Σ w s Cov_unit = (Σ q) Cov_unit.
+  Eigen::MatrixXd s_rz = Eigen::MatrixXd::Zero(joints, n);
+  Eigen::MatrixXd s_zz = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd s_rr = Eigen::VectorXd::Zero(joints);
+  const double sum_q = d.weights.sum();
+  const Eigen::MatrixXd mean_phi = current.mean * d.features;  // D × T
+  Eigen::MatrixXd residual, ez, wez;
+  for (std::size_t h = 0; h < d.actions.size(); ++h) {
+    const Eigen::VectorXd w = d.weights.row(static_cast<Eigen::Index>(h)).transpose().cwiseQuotient(s);
+    residual = d.actions[h] - mean_phi;
+    s_rr.noalias() += residual.cwiseAbs2() * w;
+    if (n > 0) {
+      ez.noalias() = g.gain * residual;  // N × T, eq. 16
+      wez = ez * w.asDiagonal();
+      s_rz.noalias() += residual * wez.transpose();
+      s_zz.noalias() += ez * wez.transpose();
+    }
+  }
+  next.mean = current.mean;
+  Eigen::MatrixXd k;  // Σ w E[y yᵀ] (eq. 17 summed)
+  if (n > 0) {
+    k = s_zz + sum_q * g.cov_unit;
+    k = 0.5 * (k + k.transpose());
+    Eigen::LLT<Eigen::MatrixXd> llt(k);
+    if (llt.info() != Eigen::Success) return Result::failure("W step: singular system");
+    next.projection = llt.solve(s_rz.transpose()).transpose();  // eq. 21
+    if (!finite(next.projection)) return Result::failure("W step: non-finite result");
+  } else {
+    next.projection.resize(joints, 0);
+  }
+  // Eq. 23 per joint: Σ w (r_j² − 2 r_j W_j E[y] + W_j E[yyᵀ] W_jᵀ) / Σ q.
+  Eigen::VectorXd psi = s_rr;
+  if (n > 0) {
+    const Eigen::MatrixXd& wn = next.projection;
+    psi -= 2.0 * wn.cwiseProduct(s_rz).rowwise().sum();
+    psi += (wn * k).cwiseProduct(wn).rowwise().sum();
+  }
+  psi /= sum_q;
+  if (noise == NoiseModel::kIsotropic) psi.setConstant(psi.mean());
+  if (!psi.allFinite()) return Result::failure("variance step: non-finite result");
+  // Round-off can leave a tiny negative value when the residuals vanish; the floor handles > 0.
+  psi = psi.cwiseMax(0.0);
+  next.variance = std::move(psi);
+  return Result::success();
+}
+
+double weighted_log_likelihood(const WeightedActions& d, const LatentPolicy& p) {
+  const Eigen::Index joints = p.mean.rows();
+  Eigen::MatrixXd cov = p.projection * p.projection.transpose();
+  cov.diagonal() += p.variance;
+  Eigen::LLT<Eigen::MatrixXd> llt(cov);
+  if (llt.info() != Eigen::Success) return -std::numeric_limits<double>::infinity();
+  const Eigen::MatrixXd l = llt.matrixL();
+  const double log_det_unit = 2.0 * l.diagonal().array().log().sum();
+  const double log_2pi = std::log(2.0 * 3.14159265358979323846);
+  const Eigen::VectorXd s = squared_norms(d.features);
+  const Eigen::MatrixXd mean_phi = p.mean * d.features;
+  double total = 0.0;
+  for (std::size_t h = 0; h < d.actions.size(); ++h) {
+    const Eigen::MatrixXd r = d.actions[h] - mean_phi;
+    const Eigen::MatrixXd white = llt.matrixL().solve(r);  // L⁻¹ r
+    for (Eigen::Index t = 0; t < r.cols(); ++t) {
+      const double q = d.weights(static_cast<Eigen::Index>(h), t);
+      const double st = s(t);
+      const double maha = white.col(t).squaredNorm() / st;
+      const double log_det = log_det_unit + static_cast<double>(joints) * std::log(st);
+      total += q * -0.5 * (static_cast<double>(joints) * log_2pi + log_det + maha);
+    }
+  }
+  return total;
+}
+
+void apply_variance_limits(Eigen::VectorXd& variance, double floor, double ceiling) {
+  variance = variance.cwiseMax(floor).cwiseMin(ceiling);
+}
+
+}  // namespace lsps::learner

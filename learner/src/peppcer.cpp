@@ -1,0 +1,48 @@
+#include "lsps/learner/peppcer.hpp"
+
+#include <stdexcept>
+
+#include "lsps/rt/rng.hpp"
+
+namespace lsps::learner {
+
+Peppcer::Peppcer(Eigen::MatrixXd features, LatentPolicy initial, PeppcerOptions options)
+    : RewardWeightedLearner(std::move(features), std::move(initial), options.common),
+      options_(options) {
+  if (policy().latent() < 1) throw std::invalid_argument("PePPcEr needs at least one latent dimension");
+  if (policy().projection.isZero(0.0))
+    throw std::invalid_argument("PePPcEr: W = 0 is a fixed point of the EM; initialise W randomly");
+  if (options_.em_iterations < 1) throw std::invalid_argument("em_iterations must be >= 1");
+}
+
+std::string Peppcer::name() const {
+  return options_.noise == NoiseModel::kIsotropic ? "PePPcEr (isotropic)" : "PePPcEr (diagonal)";
+}
+
+Result Peppcer::step(const WeightedActions& data, const LatentPolicy& current, LatentPolicy& next) {
+  LatentPolicy work = current;
+  // Eq. 19 first (exact for any W, Ψ), then the E-step and eqs. 21/23 at the new mean.
+  if (Result r = update_mean(data, current.mean, common_options().ridge_relative, work.mean); !r) return r;
+  for (int i = 0; i < options_.em_iterations; ++i) {
+    LatentPolicy out;
+    if (Result r = update_projection_and_variance(data, options_.noise, work, out); !r) return r;
+    limit_variance(out.variance);
+    work = std::move(out);
+  }
+  next = std::move(work);
+  return Result::success();
+}
+
+LatentPolicy random_initial_policy(const Eigen::MatrixXd& initial_mean, int latent, double variance,
+                                   double w_scale, std::uint64_t seed) {
+  LatentPolicy p;
+  p.mean = initial_mean;
+  p.variance = Eigen::VectorXd::Constant(initial_mean.rows(), variance);
+  p.projection.resize(initial_mean.rows(), latent);
+  rt::Rng rng(seed);
+  for (Eigen::Index c = 0; c < p.projection.cols(); ++c)
+    for (Eigen::Index r = 0; r < p.projection.rows(); ++r) p.projection(r, c) = w_scale * rng.normal();
+  return p;
+}
+
+}  // namespace lsps::learner

@@ -1,0 +1,128 @@
+#include "lsps/learner/reward_weighted.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "lsps/rt/sampling.hpp"
+
+namespace lsps::learner {
+
+RewardWeightedLearner::RewardWeightedLearner(Eigen::MatrixXd features, LatentPolicy initial,
+                                             RewardWeightedOptions options)
+    : features_(std::move(features)),
+      policy_(std::move(initial)),
+      options_(options),
+      memory_(options.weighting.importance_best_k) {
+  if (Result r = validate(policy_); !r) throw std::invalid_argument(r.error);
+  if (Result r = validate(options_.weighting); !r) throw std::invalid_argument(r.error);
+  if (features_.rows() != policy_.features() || features_.cols() < 1)
+    throw std::invalid_argument("features must be P x T with P = columns of M");
+  if (!features_.allFinite() || (features_.colwise().squaredNorm().array() <= 0.0).any())
+    throw std::invalid_argument("features must be finite with no all-zero step");
+  if (!(options_.variance_floor > 0.0) || !(options_.variance_ceiling >= options_.variance_floor))
+    throw std::invalid_argument("need 0 < variance_floor <= variance_ceiling");
+  if (!(options_.ridge_relative >= 0.0)) throw std::invalid_argument("ridge_relative must be >= 0");
+  if (options_.rollouts_per_update < 1) throw std::invalid_argument("rollouts_per_update must be >= 1");
+  const rt::PolicySize size{policy_.joints(), policy_.features(), policy_.latent()};
+  if (const rt::Status st = rt::check_size<Cap>(size); !rt::ok(st))
+    throw std::invalid_argument(std::string("policy size: ") + rt::to_string(st));
+  limit_variance(policy_.variance);
+  refresh_rt_policy();
+}
+
+void RewardWeightedLearner::limit_variance(Eigen::VectorXd& v) const {
+  apply_variance_limits(v, options_.variance_floor, options_.variance_ceiling);
+}
+
+void RewardWeightedLearner::refresh_rt_policy() {
+  rt_policy_.resize({policy_.joints(), policy_.features(), policy_.latent()});
+  rt_policy_.version = version_;
+  rt_policy_.mean = policy_.mean;
+  rt_policy_.projection = policy_.projection;
+  rt_policy_.variance = policy_.variance;
+}
+
+Result RewardWeightedLearner::propose(rt::Rng& rng, EpisodeParams& out) {
+  const rt::Status st = rt::sample_episode(rt_policy_, rng, next_episode_id_, out);
+  if (!rt::ok(st)) return Result::failure(std::string("sample_episode: ") + rt::to_string(st));
+  ++next_episode_id_;
+  return Result::success();
+}
+
+Result prepare_weighted_actions(const RolloutBatch& batch, const Eigen::MatrixXd& features,
+                                int joints, const EliteMemory& memory, const WeightingOptions& weighting,
+                                WeightedActions& data, std::vector<const Rollout*>& valid,
+                                int& rejected) {
+  rejected = 0;
+  valid.clear();
+  const Eigen::Index p = features.rows(), t_steps = features.cols();
+  for (std::size_t i = 0; i < batch.size(); ++i) {
+    const Rollout& r = batch[i];
+    const std::string who = "rollout " + std::to_string(i) + " (episode " + std::to_string(r.episode_id) + ")";
+    if (r.aborted || !r.completed) {
+      ++rejected;
+      continue;
+    }
+    if (r.reward_nonfinite) return Result::failure(who + ": flagged non-finite reward");
+    if (r.theta.rows() != joints || r.theta.cols() != p)
+      return Result::failure(who + ": theta is " + std::to_string(r.theta.rows()) + "x" +
+                             std::to_string(r.theta.cols()) + ", expected " +
+                             std::to_string(joints) + "x" + std::to_string(p));
+    if (!r.theta.allFinite()) return Result::failure(who + ": non-finite theta");
+    if (r.actions.size() != 0 && (r.actions.rows() != joints || r.actions.cols() != t_steps))
+      return Result::failure(who + ": actions must be D x T");
+    if (r.actions.size() != 0 && !r.actions.allFinite())
+      return Result::failure(who + ": non-finite action");
+    if (r.rewards.size() != t_steps)
+      return Result::failure(who + ": " + std::to_string(r.rewards.size()) + " rewards, expected " +
+                             std::to_string(t_steps));
+    if (!r.rewards.allFinite() || !std::isfinite(r.terminal_reward))
+      return Result::failure(who + ": non-finite reward");
+    valid.push_back(&r);
+  }
+  if (valid.empty())
+    return Result::failure(batch.empty() ? "empty batch: no rollouts to learn from"
+                                         : "no usable rollout in the batch (all aborted)");
+  const std::vector<const Rollout*> used = memory.select(valid);
+  WeightedActions d;
+  if (Result r = compute_weights(used, weighting, d.weights); !r) return r;
+  d.features = features;
+  d.actions.reserve(used.size());
+  for (const Rollout* r : used)
+    d.actions.push_back(r->actions.size() != 0 ? r->actions : Eigen::MatrixXd(r->theta * features));
+  if (Result r = validate(d); !r) return r;
+  data = std::move(d);
+  return Result::success();
+}
+
+Result RewardWeightedLearner::update(const RolloutBatch& batch) {
+  WeightedActions data;
+  std::vector<const Rollout*> valid;
+  int rejected = 0;
+  Result prepared = prepare_weighted_actions(batch, features_, policy_.joints(), memory_,
+                                             options_.weighting, data, valid, rejected);
+  if (!prepared) {
+    prepared.rejected_rollouts = rejected;
+    return prepared;
+  }
+  LatentPolicy next;
+  Result stepped = step(data, policy_, next);
+  if (stepped) {
+    limit_variance(next.variance);
+    stepped = validate(next);
+  }
+  if (!stepped) {
+    stepped.rejected_rollouts = rejected;
+    return stepped;  // policy_ untouched
+  }
+  policy_ = std::move(next);
+  memory_.commit(valid);
+  ++version_;
+  refresh_rt_policy();
+  Result done = Result::success();
+  done.rejected_rollouts = rejected;
+  return done;
+}
+
+}  // namespace lsps::learner
