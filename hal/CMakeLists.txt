@@ -14,7 +14,11 @@ target_include_directories(lsps_hal PUBLIC
 find_package(Threads REQUIRED)
 set_target_properties(lsps_hal PROPERTIES EXPORT_NAME hal)
 target_link_libraries(lsps_hal PUBLIC lsps::rt Threads::Threads
-  PRIVATE $<BUILD_INTERFACE:lsps_warnings> $<BUILD_INTERFACE:lsps_rt_flags>)
+  PRIVATE $<BUILD_INTERFACE:lsps_warnings>)
+# RT-path code: no exceptions. RTTI stays on (unlike rt/): hal's interfaces (JointBus, JointCodec,
+# FrameTransport, FrameTap) are implemented and used by code built with RTTI, and UBSan's vptr check
+# in those callers needs the typeinfo of our classes.
+target_compile_options(lsps_hal PRIVATE -fno-exceptions)
 target_compile_features(lsps_hal PUBLIC cxx_std_17)
 
 install(TARGETS lsps_hal EXPORT lspsTargets

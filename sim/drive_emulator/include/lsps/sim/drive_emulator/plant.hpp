@@ -1,0 +1,47 @@
+// The plant behind the simulated drives: whatever mechanics answers the MIT-mode servo targets.
+// The first plant is DampedInertiaPlant (one damped inertia per joint); the Simbody NAO plant
+// plugs in behind the same interface (see make_plant() and sim/drive_emulator/README.md).
+//
+// The servo law is evaluated inside step() so a plant can integrate stiff PD gains stably (in its
+// own integrator, per sub-step) instead of holding a torque constant over a whole period.
+// Plants run in the emulator process, not on an RT thread: they may allocate (Simbody does).
+#pragma once
+
+#include <algorithm>
+#include <limits>
+
+namespace lsps::sim {
+
+// What one drive asks of its joint: tau = kp (q* - q) + kd (v* - v) + tau_ff, clamped to the
+// drive's torque range; a disabled drive applies no torque.
+struct ServoTarget {
+  double position_rad = 0.0;
+  double velocity_rad_s = 0.0;
+  double kp_Nm_per_rad = 0.0;
+  double kd_Nm_s_per_rad = 0.0;
+  double torque_ff_Nm = 0.0;
+  double torque_min_Nm = -std::numeric_limits<double>::infinity();
+  double torque_max_Nm = std::numeric_limits<double>::infinity();
+  bool enabled = false;
+};
+
+inline double servo_torque_Nm(const ServoTarget& t, double q_rad, double v_rad_s) noexcept {
+  if (!t.enabled) return 0.0;
+  const double tau = t.kp_Nm_per_rad * (t.position_rad - q_rad) +
+                     t.kd_Nm_s_per_rad * (t.velocity_rad_s - v_rad_s) + t.torque_ff_Nm;
+  return std::clamp(tau, t.torque_min_Nm, t.torque_max_Nm);
+}
+
+class Plant {
+ public:
+  virtual ~Plant() = default;
+  virtual int joints() const noexcept = 0;
+  // Advances the plant by dt_s under the servo targets (one per joint).
+  virtual void step(const ServoTarget* targets, double dt_s) = 0;
+  virtual double position_rad(int joint) const noexcept = 0;
+  virtual double velocity_rad_s(int joint) const noexcept = 0;
+  // The torque the joint's drive applied in the last step.
+  virtual double effort_Nm(int joint) const noexcept = 0;
+};
+
+}  // namespace lsps::sim
