@@ -16,6 +16,14 @@ option(LSPS_BUILD_APPS "Build the lsps command" ON)
 option(LSPS_BUILD_LEARNER "Build learner/" ON)
 option(LSPS_BUILD_HAL "Build hal/" ON)
 
+# Target-specific code generation for a robot's own CPU (e.g. "-march=native" on the controller,
+# "-mcpu=cortex-a72" for a Raspberry Pi 4). Empty by default so builds run on any x86-64.
+set(LSPS_ARCH_FLAGS "" CACHE STRING "Extra code-generation flags for our targets, e.g. -march=native")
+if(LSPS_ARCH_FLAGS)
+  separate_arguments(_lsps_arch UNIX_COMMAND "${LSPS_ARCH_FLAGS}")
+  add_compile_options(${_lsps_arch})
+endif()
+
 include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(LspsWarnings)

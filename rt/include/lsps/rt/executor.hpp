@@ -85,6 +85,11 @@ class Executor {
     rollouts_out_ = &rollouts_out;
     last_cmd_ = initial_q_cmd_rad;
     action_.setZero(model.size.joints);
+    target_.setZero(model.size.joints);
+    lower_.setZero(model.size.joints);
+    upper_.setZero(model.size.joints);
+    // Largest change of the command per tick (+inf where there is no rate limit).
+    max_step_ = model.velocity_max_rad_s * model.period_s;
     theta_.setZero(model.size.joints, model.size.features);
     phase_ = Phase::kReturning;
     record_ = nullptr;
@@ -202,36 +207,35 @@ class Executor {
       return TickStatus::kEpisodeDone;
     }
     action_.noalias() = theta_ * model_->features.row(step_).transpose();
-    const bool increments = model_->action_mode == ActionMode::kIncrement;
-    const Scalar dt = model_->period_s;
-    for (int j = 0; j < model_->size.joints; ++j) {
-      Scalar target = increments ? last_cmd_(j) + action_(j) : action_(j);
-      if (!std::isfinite(static_cast<double>(target))) {
-        target = last_cmd_(j);
-        ++r.nonfinite_actions;
-        ++counters_.nonfinite_actions;
-      }
-      const Scalar max_step = model_->velocity_max_rad_s(j) * dt;
-      if (target - last_cmd_(j) > max_step) {
-        target = last_cmd_(j) + max_step;
-        ++r.velocity_clamps;
-        ++counters_.velocity_clamps;
-      } else if (last_cmd_(j) - target > max_step) {
-        target = last_cmd_(j) - max_step;
-        ++r.velocity_clamps;
-        ++counters_.velocity_clamps;
-      }
-      if (target > model_->position_max_rad(j)) {
-        target = model_->position_max_rad(j);
-        ++r.position_clamps;
-        ++counters_.position_clamps;
-      } else if (target < model_->position_min_rad(j)) {
-        target = model_->position_min_rad(j);
-        ++r.position_clamps;
-        ++counters_.position_clamps;
-      }
-      last_cmd_(j) = target;
+    // Whole-vector limits (vectorised): reject non-finite targets per joint, then the rate limit
+    // around the previous command, then the position limits. Each clamp is counted.
+    if (model_->action_mode == ActionMode::kIncrement) {
+      target_ = last_cmd_ + action_;
+    } else {
+      target_ = action_;
     }
+    if (!target_.allFinite()) {
+      for (int j = 0; j < model_->size.joints; ++j) {
+        if (!std::isfinite(static_cast<double>(target_(j)))) {
+          target_(j) = last_cmd_(j);
+          ++r.nonfinite_actions;
+          ++counters_.nonfinite_actions;
+        }
+      }
+    }
+    lower_ = last_cmd_ - max_step_;
+    upper_ = last_cmd_ + max_step_;
+    const auto rate_clamped = static_cast<std::uint32_t>((target_.array() > upper_.array()).count() +
+                                                         (target_.array() < lower_.array()).count());
+    target_ = target_.cwiseMax(lower_).cwiseMin(upper_);
+    const auto position_clamped =
+        static_cast<std::uint32_t>((target_.array() > model_->position_max_rad.array()).count() +
+                                   (target_.array() < model_->position_min_rad.array()).count());
+    last_cmd_ = target_.cwiseMax(model_->position_min_rad).cwiseMin(model_->position_max_rad);
+    r.velocity_clamps += rate_clamped;
+    counters_.velocity_clamps += rate_clamped;
+    r.position_clamps += position_clamped;
+    counters_.position_clamps += position_clamped;
     r.actions.row(step_) = action_.transpose();
     r.q_cmd_rad.row(step_) = last_cmd_.transpose();
     r.q_meas_rad.row(step_) = q_meas_rad.transpose();
@@ -288,6 +292,9 @@ class Executor {
   RolloutRecord<Cap>* record_ = nullptr;  // the claimed slot of the running episode
   typename Cap::JointByFeature theta_;
   JointVector action_;
+  JointVector target_;
+  JointVector lower_, upper_;
+  JointVector max_step_;
   JointVector last_cmd_;
   Phase phase_ = Phase::kHolding;
   int step_ = 0;
