@@ -23,6 +23,7 @@ cmake --build --preset release -j"$jobs"
 ctest --preset release -j"$jobs" -L 'release|vm'
 prefix=$(mktemp -d)
 cmake --install build/release --prefix "$prefix" >/dev/null
+rm -rf build/consumer
 cmake -S tests/consumer -B build/consumer -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
 cmake --build build/consumer -j"$jobs"
 ctest --test-dir build/consumer --output-on-failure

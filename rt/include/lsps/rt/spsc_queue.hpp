@@ -77,7 +77,7 @@ class SpscQueue {
   std::uint64_t tail_cache_ = 0;                       // consumer's copy of tail_
   alignas(kLine) std::atomic<std::uint64_t> tail_{0};  // written by the producer
   std::uint64_t head_cache_ = 0;                       // producer's copy of head_
-  alignas(kLine) T slots_[N];
+  alignas(kLine) T slots_[N]{};
 };
 
 }  // namespace lsps::rt
