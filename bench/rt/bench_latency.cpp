@@ -99,6 +99,7 @@ bool run_cyclictest(int seconds, int cpu, int priority, Summary& out) {
   auto stats = std::make_unique<rt::LatencyStats>();
   char line[512];
   double max_us = -1;
+  unsigned long long overflows = 0;
   while (std::fgets(line, sizeof(line), pipe) != nullptr) {
     unsigned bin = 0;
     unsigned long long count = 0;
@@ -106,8 +107,12 @@ bool run_cyclictest(int seconds, int cpu, int priority, Summary& out) {
       // cyclictest bin b holds latencies in [b, b+1) µs; feed the bin's midpoint.
       for (unsigned long long i = 0; i < count; ++i) stats->add(static_cast<std::int64_t>(bin) * 1000 + 500);
     } else if (std::sscanf(line, "# Max Latencies: %lf", &max_us) == 1) {
+    } else if (std::sscanf(line, "# Histogram Overflows: %llu", &overflows) == 1) {
     }
   }
+  // Samples beyond the histogram (>= 10 ms) count too, at cyclictest's reported maximum.
+  for (unsigned long long i = 0; i < overflows; ++i)
+    stats->add(static_cast<std::int64_t>((max_us >= 0 ? max_us : 10000.0) * 1000.0));
   const int rc = pclose(pipe);
   if (rc != 0 || stats->count() == 0) return false;
   out = summarise(*stats);
