@@ -3,6 +3,12 @@ add_library(lsps_warnings INTERFACE)
 target_compile_options(lsps_warnings INTERFACE
   $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Werror -Wshadow -Wnon-virtual-dtor -Wconversion -Wno-sign-conversion>)
 
+# GCC 12 reports false maybe-uninitialized warnings inside its own AVX-512 intrinsic headers when
+# Eigen is built with -march=native on an AVX-512 CPU: keep them as warnings for such builds only.
+if(LSPS_ARCH_FLAGS)
+  target_compile_options(lsps_warnings INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-Wno-error=maybe-uninitialized>)
+endif()
+
 # Flags for code that runs on the RT path: no exceptions, no RTTI (rt/ is built and checked this way).
 add_library(lsps_rt_flags INTERFACE)
 target_compile_options(lsps_rt_flags INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti>)
