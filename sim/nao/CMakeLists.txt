@@ -1,0 +1,45 @@
+# sim/nao: the Simbody NAO H25 plant, the plant bus, the one-leg-stand task, the filmstrip.
+find_package(Simbody REQUIRED CONFIG)
+find_package(Threads REQUIRED)
+
+set(LSPS_NAO_DATA_SOURCE_DIR ${PROJECT_SOURCE_DIR}/sim/data/nao)
+set(LSPS_NAO_DATA_INSTALL_DIR ${CMAKE_INSTALL_FULL_DATADIR}/lsps/nao)
+
+add_library(lsps_sim_nao STATIC
+  src/nao_data.cpp
+  src/ground_contact.cpp
+  src/servo_force.cpp
+  src/nao_model.cpp
+  src/nao_plant.cpp
+  src/one_leg_stand.cpp)
+add_library(lsps::sim ALIAS lsps_sim_nao)
+set_target_properties(lsps_sim_nao PROPERTIES EXPORT_NAME sim)
+target_include_directories(lsps_sim_nao PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# The public headers carry no Simbody type (pimpl), so users need neither Simbody's include path
+# nor -UNDEBUG; the library's own sources do.
+target_include_directories(lsps_sim_nao SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
+# Debian built Simbody without NDEBUG: client code with -DNDEBUG has different class layouts and
+# crashes in realizeTopology(). Every Simbody-including file is compiled with -UNDEBUG.
+target_compile_options(lsps_sim_nao PRIVATE -UNDEBUG)
+target_compile_definitions(lsps_sim_nao PRIVATE
+  LSPS_NAO_DATA_DIR="${LSPS_NAO_DATA_SOURCE_DIR}"
+  LSPS_NAO_INSTALLED_DATA_DIR="${LSPS_NAO_DATA_INSTALL_DIR}")
+target_link_libraries(lsps_sim_nao
+  PUBLIC lsps::rt Threads::Threads
+  PRIVATE SimTKsimbody SimTKmath SimTKcommon $<BUILD_INTERFACE:lsps_warnings>)
+if(TARGET lsps_hal)
+  target_link_libraries(lsps_sim_nao PUBLIC lsps_hal)
+else()
+  # hal/ not built (yet): its interface header is all the plant needs.
+  target_include_directories(lsps_sim_nao PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/hal/include>)
+endif()
+target_compile_features(lsps_sim_nao PUBLIC cxx_std_17)
+
+# A Simbody-using helper for tests/bench that include the internal headers (sim/nao/src).
+function(lsps_sim_nao_internal target)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/sim/nao/src)
+  target_include_directories(${target} SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
+  target_compile_options(${target} PRIVATE -UNDEBUG)
+  target_link_libraries(${target} PRIVATE SimTKsimbody SimTKmath SimTKcommon)
+endfunction()

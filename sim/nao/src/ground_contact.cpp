@@ -1,0 +1,196 @@
+#include "ground_contact.hpp"
+
+#include <cmath>
+
+namespace lsps::sim::detail {
+
+using SimTK::Vec3;
+
+GroundContactForce::GroundContactForce(const SimTK::SimbodyMatterSubsystem& matter,
+                                       ContactParams params)
+    : matter_(matter), params_(params) {}
+
+void GroundContactForce::add_sphere(const ContactSphere& sphere) {
+  spheres_.push_back(sphere);
+  anchors_.emplace_back();
+  paths_.emplace_back();
+}
+
+void GroundContactForce::set_path(std::size_t sphere, int free_u0,
+                                  SimTK::MobilizedBodyIndex free_body,
+                                  std::vector<PinOnPath> pins) {
+  paths_[sphere] = Path{free_u0, free_body, std::move(pins)};
+}
+
+void GroundContactForce::add_implicit_terms(const SimTK::State& state, ImplicitMatrix& D,
+                                            ImplicitMatrix& K) const {
+  constexpr int kMaxPath = 16;
+  for (std::size_t i = 0; i < spheres_.size(); ++i) {
+    const ContactSphere& s = spheres_[i];
+    const SimTK::MobilizedBody& body = matter_.getMobilizedBody(s.body);
+    const Vec3 center = body.findStationLocationInGround(state, s.center_in_body);
+    const double depth_m = s.radius_m - center[2];
+    if (depth_m <= 0.0) continue;
+    const Path& path = paths_[i];
+    if (path.free_u0 < 0) continue;
+    const Vec3 p = center - Vec3(0.0, 0.0, s.radius_m);  // bottom point, in ground
+
+    // Velocity Jacobian columns of p: ω_k × (p − o) for each rotational mobility, e_k for the
+    // torso's translation.
+    int index[kMaxPath];
+    Vec3 column[kMaxPath];
+    int m = 0;
+    const Vec3 torso_origin = matter_.getMobilizedBody(path.free_body).getBodyOriginLocation(state);
+    for (int k = 0; k < 3; ++k) {
+      Vec3 e(0.0);
+      e[k] = 1.0;
+      index[m] = path.free_u0 + k;
+      column[m++] = e % (p - torso_origin);
+    }
+    for (int k = 0; k < 3; ++k) {
+      Vec3 e(0.0);
+      e[k] = 1.0;
+      index[m] = path.free_u0 + 3 + k;
+      column[m++] = e;
+    }
+    for (const PinOnPath& pin : path.pins) {
+      if (m >= kMaxPath) break;
+      const SimTK::MobilizedBody& pb = matter_.getMobilizedBody(pin.body);
+      const Vec3 axis = pb.getBodyRotation(state) * pin.axis_in_body;
+      index[m] = pin.u;
+      column[m++] = axis % (p - pb.getBodyOriginLocation(state));
+    }
+
+    const double k_hertz = (4.0 / 3.0) * params_.plane_modulus_Pa * std::sqrt(s.radius_m);
+    const double sqrt_d = std::sqrt(depth_m);
+    const double k_n = 1.5 * k_hertz * sqrt_d;
+    const double c_n = 1.5 * params_.dissipation_s_per_m * k_hertz * depth_m * sqrt_d;
+    double k_t = 0.0, c_t = 0.0;
+    {
+      // Tangential terms only while the bristle sticks (a sliding force is capped: no stiffness).
+      const Vec3 station = bottom_station(state, s);
+      const Vec3 v = body.findStationVelocityInGround(state, station);
+      const Anchor& a = anchors_[i];
+      double fx = -params_.tangential_damping_N_s_per_m * v[0];
+      double fy = -params_.tangential_damping_N_s_per_m * v[1];
+      if (a.valid) {
+        fx -= params_.tangential_stiffness_N_per_m * (p[0] - a.x);
+        fy -= params_.tangential_stiffness_N_per_m * (p[1] - a.y);
+      }
+      const double damping = std::max(0.0, 1.0 + 1.5 * params_.dissipation_s_per_m * (-v[2]));
+      const double fn = k_hertz * depth_m * sqrt_d * damping;
+      if (std::sqrt(fx * fx + fy * fy) <= params_.friction_coefficient * fn) {
+        k_t = a.valid ? params_.tangential_stiffness_N_per_m : 0.0;
+        c_t = params_.tangential_damping_N_s_per_m;
+      }
+    }
+    for (int r = 0; r < m; ++r) {
+      for (int c = 0; c < m; ++c) {
+        const double zz = column[r][2] * column[c][2];
+        const double tt = column[r][0] * column[c][0] + column[r][1] * column[c][1];
+        K(index[r], index[c]) += k_n * zz + k_t * tt;
+        D(index[r], index[c]) += c_n * zz + c_t * tt;
+      }
+    }
+  }
+}
+
+void GroundContactForce::clear_anchors() {
+  for (auto& a : anchors_) a = Anchor{};
+}
+
+Vec3 GroundContactForce::bottom_station(const SimTK::State& state, const ContactSphere& s) const {
+  const SimTK::MobilizedBody& body = matter_.getMobilizedBody(s.body);
+  const SimTK::Rotation& R_GB = body.getBodyRotation(state);
+  // The ground normal is +z; the lowest point of the sphere is r below its centre, in ground.
+  return s.center_in_body + (~R_GB) * Vec3(0.0, 0.0, -s.radius_m);
+}
+
+void GroundContactForce::evaluate(const SimTK::State& state,
+                                  std::vector<ContactPointForce>& out) const {
+  out.resize(spheres_.size());
+  for (std::size_t i = 0; i < spheres_.size(); ++i) {
+    const ContactSphere& s = spheres_[i];
+    const SimTK::MobilizedBody& body = matter_.getMobilizedBody(s.body);
+    const Vec3 center = body.findStationLocationInGround(state, s.center_in_body);
+    const double depth_m = s.radius_m - center[2];
+    ContactPointForce& f = out[i];
+    f.point_in_ground = center - Vec3(0.0, 0.0, s.radius_m);
+    if (depth_m <= 0.0) {
+      f.force_in_ground = Vec3(0.0);
+      f.touching = false;
+      continue;
+    }
+    const Vec3 station = bottom_station(state, s);
+    const Vec3 v = body.findStationVelocityInGround(state, station);
+    // Hunt–Crossley on a Hertz sphere: k = 4/3 E* sqrt(r); the damping factor is clamped at zero so
+    // a fast separation never pulls the body down.
+    const double k = (4.0 / 3.0) * params_.plane_modulus_Pa * std::sqrt(s.radius_m);
+    const double depth_rate = -v[2];
+    const double damping = std::max(0.0, 1.0 + 1.5 * params_.dissipation_s_per_m * depth_rate);
+    const double fn = k * depth_m * std::sqrt(depth_m) * damping;
+
+    double fx = -params_.tangential_damping_N_s_per_m * v[0];
+    double fy = -params_.tangential_damping_N_s_per_m * v[1];
+    const Anchor& a = anchors_[i];
+    if (a.valid) {
+      fx -= params_.tangential_stiffness_N_per_m * (f.point_in_ground[0] - a.x);
+      fy -= params_.tangential_stiffness_N_per_m * (f.point_in_ground[1] - a.y);
+    }
+    const double ft = std::sqrt(fx * fx + fy * fy);
+    const double cap = params_.friction_coefficient * fn;
+    if (ft > cap && ft > 0.0) {
+      fx *= cap / ft;
+      fy *= cap / ft;
+    }
+    f.force_in_ground = Vec3(fx, fy, fn);
+    f.touching = true;
+  }
+}
+
+void GroundContactForce::calcForce(const SimTK::State& state,
+                                   SimTK::Vector_<SimTK::SpatialVec>& body_forces,
+                                   SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector&) const {
+  // thread_local scratch: one System per thread, and calcForce is const.
+  thread_local std::vector<ContactPointForce> forces;
+  evaluate(state, forces);
+  for (std::size_t i = 0; i < spheres_.size(); ++i) {
+    if (!forces[i].touching) continue;
+    const ContactSphere& s = spheres_[i];
+    const SimTK::MobilizedBody& body = matter_.getMobilizedBody(s.body);
+    body.applyForceToBodyPoint(state, bottom_station(state, s), forces[i].force_in_ground,
+                               body_forces);
+  }
+}
+
+void GroundContactForce::update_anchors(const SimTK::State& state) {
+  const double k_t = params_.tangential_stiffness_N_per_m;
+  for (std::size_t i = 0; i < spheres_.size(); ++i) {
+    const ContactSphere& s = spheres_[i];
+    const SimTK::MobilizedBody& body = matter_.getMobilizedBody(s.body);
+    const Vec3 center = body.findStationLocationInGround(state, s.center_in_body);
+    const double depth_m = s.radius_m - center[2];
+    Anchor& a = anchors_[i];
+    if (depth_m <= 0.0) {
+      a.valid = false;
+      continue;
+    }
+    if (!a.valid) {
+      a = Anchor{true, center[0], center[1]};
+      continue;
+    }
+    // Elastic normal force only (the cone for sliding the anchor).
+    const double k = (4.0 / 3.0) * params_.plane_modulus_Pa * std::sqrt(s.radius_m);
+    const double cap = params_.friction_coefficient * k * depth_m * std::sqrt(depth_m);
+    const double dx = center[0] - a.x;
+    const double dy = center[1] - a.y;
+    const double stretch = std::sqrt(dx * dx + dy * dy);
+    if (k_t * stretch > cap && stretch > 0.0) {
+      const double keep = cap / (k_t * stretch);
+      a.x = center[0] - dx * keep;
+      a.y = center[1] - dy * keep;
+    }
+  }
+}
+
+}  // namespace lsps::sim::detail

@@ -1,0 +1,299 @@
+#include "lsps/sim/nao_plant.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+
+#include "nao_system.hpp"
+
+namespace lsps::sim {
+
+using namespace SimTK;
+
+NaoGains NaoGains::standard() {
+  // Legs: stiff like NAO's position servos: the one-leg stance loads the stance hip roll with
+  // ≈2.9 N·m (limit 3.35), a 0.03 rad sag at kp = 100 (kp = 40 sagged 0.07 rad and the reference
+  // lift reached only 1.1 cm). The stepper treats kp/kd implicitly, so gains do not limit the step.
+  // Arms and head: softer, their loads are small. Wrists: tiny inertia (7e-5 kg·m²), small gains.
+  NaoGains g;
+  for (int j = 0; j < kNaoJoints; ++j) {
+    g.kp_Nm_per_rad[j] = 8.0;
+    g.kd_Nm_s_per_rad[j] = 0.06;
+  }
+  for (int j = kLHipYawPitch; j <= kRAnkleRoll; ++j) {
+    g.kp_Nm_per_rad[j] = 100.0;
+    g.kd_Nm_s_per_rad[j] = 0.5;
+  }
+  for (int j : {kLWristYaw, kRWristYaw}) {
+    g.kp_Nm_per_rad[j] = 1.0;
+    g.kd_Nm_s_per_rad[j] = 0.005;
+  }
+  for (int j : {kLHand, kRHand}) {  // not a motor in the model; kept for a sane command
+    g.kp_Nm_per_rad[j] = 0.0;
+    g.kd_Nm_s_per_rad[j] = 0.0;
+  }
+  return g;
+}
+
+namespace detail {
+
+void NaoSystem::integrate_step(State& s, double h, bool refresh_mass_matrix) {
+  system.realize(s, Stage::Acceleration);
+  const int n = s.getNU();
+  udot_scratch_ = s.getUDot();
+  // Linearly implicit in the joint-space springs/dampers H = h·D + h²·K:
+  //   (M + H)·Δu = h·M·u̇ − h²·K·u   ⇔   Δu = h·u̇ − (M + H)⁻¹·(H·h·u̇ + h²·K·u).
+  // Only the correction uses M, and M changes little within a control period, so it is computed
+  // (O(n²) in Simbody, the dearest part of a step) once per period.
+  if (refresh_mass_matrix || mass_eigen_.rows() != n) {
+    matter.calcM(s, mass_matrix_);
+    mass_eigen_.resize(n, n);
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < n; ++c) mass_eigen_(r, c) = mass_matrix_(r, c);
+  }
+  damping_.setZero(n, n);
+  stiffness_.setZero(n, n);
+  servo->add_implicit_terms(s, damping_, stiffness_);
+  contact->add_implicit_terms(s, damping_, stiffness_);
+  const Eigen::Map<const Eigen::VectorXd> u_now(&s.getU()[0], n);
+  const Eigen::Map<const Eigen::VectorXd> udot(&udot_scratch_[0], n);
+  system_matrix_.noalias() = h * damping_ + (h * h) * stiffness_;  // H
+  rhs_.noalias() = system_matrix_ * (h * udot);
+  rhs_.noalias() += (h * h) * (stiffness_ * u_now);
+  system_matrix_ += mass_eigen_;
+  delta_u_ = system_matrix_.llt().solve(rhs_);
+  delta_u_ = h * udot - delta_u_;
+  Vector& u_new = s.updU();
+  for (int i = 0; i < n; ++i) u_new[i] += delta_u_[i];
+  // q̇ = N(q)·u with the new u (semi-explicit: positions see the updated velocities).
+  matter.multiplyByN(s, false, s.getU(), qdot_scratch_);
+  s.updQ() += h * qdot_scratch_;
+  s.updTime() += h;
+  // The only position constraint is the torso quaternion's unit norm.
+  Vector& q = s.updQ();
+  const int q0 = torso_q0;
+  const double norm = std::sqrt(q[q0] * q[q0] + q[q0 + 1] * q[q0 + 1] + q[q0 + 2] * q[q0 + 2] +
+                                q[q0 + 3] * q[q0 + 3]);
+  for (int i = 0; i < 4; ++i) q[q0 + i] /= norm;
+  system.realize(s, Stage::Position);
+  contact->update_anchors(s);
+  ++steps_taken;
+}
+
+void NaoSystem::set_command(const hal::JointCommand& cmd) {
+  ServoCommand& c = servo->command();
+  bool bad = cmd.joints != kNaoJoints;
+  for (int j = 0; j < kNaoJoints && !bad; ++j) {
+    bad = !std::isfinite(cmd.position_rad[j]) || !std::isfinite(cmd.velocity_rad_s[j]) ||
+          !std::isfinite(cmd.kp_Nm_per_rad[j]) || !std::isfinite(cmd.kd_Nm_s_per_rad[j]) ||
+          !std::isfinite(cmd.torque_ff_Nm[j]) || cmd.kp_Nm_per_rad[j] < 0.0 ||
+          cmd.kd_Nm_s_per_rad[j] < 0.0;
+  }
+  if (bad) {
+    // Rejected: hold where the joints are, with the standard gains (what a drive does on a bad frame).
+    ++rejected_commands;
+    for (int j = 0; j < kNaoJoints; ++j) {
+      c.q_des_rad[j] = sensors.q_rad[j];
+      c.v_des_rad_s[j] = 0.0;
+      c.kp[j] = config.gains.kp_Nm_per_rad[j];
+      c.kd[j] = config.gains.kd_Nm_s_per_rad[j];
+      c.tau_ff_Nm[j] = 0.0;
+    }
+    return;
+  }
+  for (int j = 0; j < kNaoJoints; ++j) {
+    c.q_des_rad[j] = cmd.position_rad[j];
+    c.v_des_rad_s[j] = cmd.velocity_rad_s[j];
+    c.kp[j] = cmd.kp_Nm_per_rad[j];
+    c.kd[j] = cmd.kd_Nm_s_per_rad[j];
+    c.tau_ff_Nm[j] = cmd.torque_ff_Nm[j];
+  }
+}
+
+void NaoSystem::update_sensors() {
+  system.realize(state, Stage::Velocity);
+  NaoSensors& out = sensors;
+  out.time_s = state.getTime();
+  for (int j = 0; j < kNaoJoints; ++j) {
+    if (is_hand(j)) {
+      out.q_rad[j] = hand_opening[j];
+      out.v_rad_s[j] = 0.0;
+      continue;
+    }
+    const MobilizedBody& mb = matter.getMobilizedBody(joint_body[j]);
+    out.q_rad[j] = mb.getOneQ(state, 0);
+    out.v_rad_s[j] = mb.getOneU(state, 0);
+  }
+  servo->motor_torques(state, out.tau_Nm);
+
+  const Transform& X_GT = matter.getMobilizedBody(torso).getBodyTransform(state);
+  const Quaternion quat = X_GT.R().convertRotationToQuaternion();
+  for (int i = 0; i < 4; ++i) out.torso_quaternion_wxyz[i] = quat[i];
+  const Vec3 xyz = X_GT.R().convertRotationToBodyFixedXYZ();
+  out.torso_roll_rad = xyz[0];
+  out.torso_pitch_rad = xyz[1];
+  out.torso_yaw_rad = xyz[2];
+  for (int i = 0; i < 3; ++i) out.torso_position_m[i] = X_GT.p()[i];
+
+  out.head_height_m = matter.getMobilizedBody(head).getBodyOriginLocation(state)[2];
+  const Vec3 sole(0, 0, -kSoleBelowAnkle_m);
+  const Vec3 ls = matter.getMobilizedBody(left_foot).findStationLocationInGround(state, sole);
+  const Vec3 rs = matter.getMobilizedBody(right_foot).findStationLocationInGround(state, sole);
+  for (int i = 0; i < 3; ++i) {
+    out.left_sole_m[i] = ls[i];
+    out.right_sole_m[i] = rs[i];
+  }
+
+  contact->evaluate(state, contact_scratch_);
+  double lowest[2] = {1e9, 1e9};
+  double mean[2] = {0.0, 0.0};
+  int corners[2] = {0, 0};
+  double force[2] = {0.0, 0.0};
+  const auto& spheres = contact->spheres();
+  for (std::size_t i = 0; i < spheres.size(); ++i) {
+    const int g = static_cast<int>(spheres[i].group);
+    if (g > 1) continue;
+    const double z = contact_scratch_[i].point_in_ground[2];
+    lowest[g] = std::min(lowest[g], z);
+    mean[g] += std::max(z, 0.0);
+    ++corners[g];
+    force[g] += contact_scratch_[i].force_in_ground[2];
+  }
+  out.left_foot_height_m = lowest[0];
+  out.right_foot_height_m = lowest[1];
+  out.left_foot_mean_height_m = mean[0] / std::max(1, corners[0]);
+  out.right_foot_mean_height_m = mean[1] / std::max(1, corners[1]);
+  out.left_sole_force_N = force[0];
+  out.right_sole_force_N = force[1];
+  const Vec3 com = matter.calcSystemMassCenterLocationInGround(state);
+  for (int i = 0; i < 3; ++i) out.com_m[i] = com[i];
+}
+
+}  // namespace detail
+
+NaoPlant::NaoPlant(const NaoPlantConfig& config) {
+  if (!(config.step_s > 0.0) || !(config.control_period_s >= config.step_s))
+    throw std::invalid_argument("NaoPlant: need 0 < step_s <= control_period_s");
+  const double ratio = config.control_period_s / config.step_s;
+  if (std::abs(ratio - std::round(ratio)) > 1e-9)
+    throw std::invalid_argument("NaoPlant: control_period_s must be a multiple of step_s");
+  NaoReferenceData data = load_nao_reference(config.data_dir, config.v6_head);
+  sys_ = std::make_unique<detail::NaoSystem>(config, std::move(data));
+  sys_->build();
+  sys_->place_standinit(sys_->state);
+  for (int j : {kLHand, kRHand}) sys_->hand_opening[j] = kStandInit[j];
+  sys_->update_sensors();
+  // Settle: hold StandInit until the contact has found its equilibrium, then save.
+  const hal::JointCommand hold = hold_command(kStandInit);
+  const int periods = static_cast<int>(std::lround(config.settle_s / config.control_period_s));
+  for (int k = 0; k < periods; ++k) step(hold);
+  sys_->state.setTime(0.0);
+  sys_->standinit_state = sys_->state;
+  sys_->standinit_anchors = sys_->contact->anchors();
+  sys_->standinit_hand_opening = sys_->hand_opening;
+  sys_->update_sensors();
+}
+
+NaoPlant::~NaoPlant() = default;
+
+void NaoPlant::reset() {
+  sys_->state = sys_->standinit_state;
+  sys_->contact->set_anchors(sys_->standinit_anchors);
+  sys_->hand_opening = sys_->standinit_hand_opening;
+  sys_->update_sensors();
+}
+
+void NaoPlant::step(const hal::JointCommand& command) {
+  detail::NaoSystem& s = *sys_;
+  s.set_command(command);
+  const int steps = static_cast<int>(std::lround(s.config.control_period_s / s.config.step_s));
+  for (int k = 0; k < steps; ++k) s.integrate_step(s.state, s.config.step_s, k == 0);
+  // Hands: a massless follower at the hand motor's maximum speed.
+  for (int j : {kLHand, kRHand}) {
+    const double target = std::clamp(s.servo->command().q_des_rad[j], s.lower_rad[j], s.upper_rad[j]);
+    const double max_move = s.max_velocity_rad_s[j] * s.config.control_period_s;
+    s.hand_opening[j] += std::clamp(target - s.hand_opening[j], -max_move, max_move);
+  }
+  s.update_sensors();
+}
+
+const NaoSensors& NaoPlant::sensors() const { return sys_->sensors; }
+
+void NaoPlant::read(hal::JointState& state) const {
+  const NaoSensors& s = sys_->sensors;
+  state.joints = kNaoJoints;
+  state.stamp_ns = static_cast<std::int64_t>(std::llround(s.time_s * 1e9));
+  for (int j = 0; j < kNaoJoints; ++j) {
+    state.position_rad[j] = s.q_rad[j];
+    state.velocity_rad_s[j] = s.v_rad_s[j];
+    state.effort_Nm[j] = s.tau_Nm[j];
+    state.status[j] = hal::JointStatus::kOk;
+  }
+}
+
+hal::JointCommand NaoPlant::hold_command(const std::array<double, kNaoJoints>& q_rad) const {
+  hal::JointCommand c;
+  c.joints = kNaoJoints;
+  for (int j = 0; j < kNaoJoints; ++j) {
+    c.position_rad[j] = q_rad[j];
+    c.velocity_rad_s[j] = 0.0;
+    c.kp_Nm_per_rad[j] = sys_->config.gains.kp_Nm_per_rad[j];
+    c.kd_Nm_s_per_rad[j] = sys_->config.gains.kd_Nm_s_per_rad[j];
+    c.torque_ff_Nm[j] = 0.0;
+  }
+  return c;
+}
+
+hal::JointCommand NaoPlant::limp_command() const {
+  hal::JointCommand c = hold_command(sys_->sensors.q_rad);
+  for (int j = 0; j < kNaoJoints; ++j) {
+    c.kp_Nm_per_rad[j] = 0.0;
+    c.kd_Nm_s_per_rad[j] = 0.0;
+  }
+  return c;
+}
+
+double NaoPlant::total_mass_kg() const { return sys_->matter.calcSystemMass(sys_->state); }
+const NaoPlantConfig& NaoPlant::config() const { return sys_->config; }
+const std::array<double, kNaoJoints>& NaoPlant::lower_limits_rad() const { return sys_->lower_rad; }
+const std::array<double, kNaoJoints>& NaoPlant::upper_limits_rad() const { return sys_->upper_rad; }
+const std::array<double, kNaoJoints>& NaoPlant::max_torque_Nm() const { return sys_->max_torque_Nm; }
+const std::array<double, kNaoJoints>& NaoPlant::max_velocity_rad_s() const {
+  return sys_->max_velocity_rad_s;
+}
+std::int64_t NaoPlant::rejected_commands() const { return sys_->rejected_commands; }
+detail::NaoSystem& NaoPlant::system_internals() { return *sys_; }
+
+NaoKeyPoints NaoPlant::key_points_in_torso(const std::array<double, kNaoJoints>& q_rad) const {
+  const detail::NaoSystem& s = *sys_;
+  State scratch = s.system.getDefaultState();
+  for (int j = 0; j < kNaoJoints; ++j) {
+    if (is_hand(j)) continue;
+    s.matter.getMobilizedBody(s.joint_body[j]).setOneQ(scratch, 0, q_rad[j]);
+  }
+  s.matter.getMobilizedBody(s.right_hip_yaw_pitch).setOneQ(scratch, 0, q_rad[kLHipYawPitch]);
+  static_cast<const MobilizedBody::Free&>(s.matter.getMobilizedBody(s.torso))
+      .setQToFitTransform(scratch, Transform());
+  s.system.realize(scratch, Stage::Position);
+  auto put = [](std::array<double, 3>& a, const Vec3& v) {
+    for (int i = 0; i < 3; ++i) a[i] = v[i];
+  };
+  NaoKeyPoints k;
+  const Vec3 sole(0, 0, -detail::NaoSystem::kSoleBelowAnkle_m);
+  put(k.left_sole_m, s.matter.getMobilizedBody(s.left_foot).findStationLocationInGround(scratch, sole));
+  put(k.right_sole_m, s.matter.getMobilizedBody(s.right_foot).findStationLocationInGround(scratch, sole));
+  // HandOffset (57.75, 0, −12.31) mm from WristYaw: the Hand joint origin in the tables.
+  const auto& lh = s.data.joint("LHand").origin_m;
+  const auto& rh = s.data.joint("RHand").origin_m;
+  put(k.left_hand_m, s.matter.getMobilizedBody(s.left_wrist)
+                         .findStationLocationInGround(scratch, Vec3(lh[0], lh[1], lh[2])));
+  put(k.right_hand_m, s.matter.getMobilizedBody(s.right_wrist)
+                          .findStationLocationInGround(scratch, Vec3(rh[0], rh[1], rh[2])));
+  put(k.head_pitch_axis_m, s.matter.getMobilizedBody(s.head).getBodyOriginLocation(scratch));
+  put(k.com_m, s.matter.calcSystemMassCenterLocationInGround(scratch));
+  return k;
+}
+
+}  // namespace lsps::sim
