@@ -1,5 +1,12 @@
 include(GoogleTest)
-find_package(GTest REQUIRED)
+# Cross builds (toolchain/aarch64-linux-gnu.cmake) have no target libgtest: build it from Debian's sources.
+option(LSPS_GTEST_FROM_SOURCE "Build GoogleTest from /usr/src/googletest instead of find_package" OFF)
+if(LSPS_GTEST_FROM_SOURCE)
+  set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+  add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL SYSTEM)
+else()
+  find_package(GTest REQUIRED)
+endif()
 find_package(Threads REQUIRED)
 
 # Test executables that the tsan stage builds and runs (ctest -L tsan); areas add theirs with
