@@ -1,0 +1,46 @@
+// The lsps subcommands besides train: one offline EM update from logged rollouts, and playing the
+// mean policy of a policy file on a backend. And the command line itself.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "lsps/apps/rig.hpp"
+#include "lsps/apps/run_summary.hpp"
+#include "lsps/apps/settings.hpp"
+
+namespace lsps::apps {
+
+struct UpdateOptions {
+  Settings settings;                // must describe the run the rollouts came from
+  std::filesystem::path rollouts;   // a rollout log
+  std::filesystem::path policy;     // the policy to update
+  std::filesystem::path out;        // the updated policy (written atomically)
+  bool all_rollouts = false;        // false: only the samples drawn from this policy's version
+};
+struct UpdateReport {
+  int rollouts_used = 0;
+  int rollouts_skipped = 0;  // other versions, evaluations, rejected
+  double mean_return = 0.0;
+  std::uint64_t new_version = 0;
+};
+UpdateReport offline_update(const UpdateOptions& o);  // throws CommandError
+
+struct PlayOptions {
+  Settings settings;
+  std::filesystem::path policy;
+  int episodes = 1;
+  std::string filmstrip;  // "": none
+  RigFactory rig_factory; // empty: make_rig
+};
+struct PlayReport {
+  std::vector<double> returns;
+  std::vector<std::pair<std::string, double>> metrics;  // of the last episode
+  RtReport rt;
+};
+PlayReport play(const PlayOptions& o);  // throws CommandError
+
+// The lsps command line (main() calls this; tests call it with their own rig factory).
+int run_cli(int argc, const char* const* argv, const RigFactory& rig_factory = {});
+
+}  // namespace lsps::apps

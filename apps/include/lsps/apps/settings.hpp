@@ -1,0 +1,100 @@
+// Every setting of a run, with its default. Settings come from a TOML file (sections = the structs
+// below) with command-line overrides ("--set section.key=value" or the named shortcuts); every
+// setting in force is written into the run folder as settings.toml, which `--resume` reads back.
+// Unknown keys, wrong types and out-of-range values are errors with the file, line and key.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace lsps::apps {
+
+struct RunSettings {
+  std::string task = "arm-ik";        // arm-ik | nao-stand
+  std::string algorithm = "peppcer";  // peppcer | peppcer-diag | power | power-adaptive | cmaes
+  std::string backend = "sim";        // sim (in-process plant) | can (SocketCAN, drive emulator or drives)
+  int iterations = 100;               // policy updates
+  int rollouts_per_iteration = 30;    // H (CMA-ES: lambda)
+  std::int64_t seed = 1;
+  std::string output = "runs/lsps";   // run folder (created; must not hold another run)
+  bool evaluate = true;               // run the noise-free mean policy after every update (the curve)
+};
+
+struct PolicySettings {
+  int latent = 5;                  // N (PePPcEr); PoWER / CMA-ES ignore it
+  int features = 19;               // P normalised Gaussians over the episode
+  double feature_width = 0.0;      // in phase units; <= 0: the centre spacing
+  double initial_variance = 0.01;  // σ² of E (rad² per unit feature weight)
+  double w_scale = 0.1;            // W_ij ~ N(0, w_scale²) at start (W = 0 is an EM fixed point)
+};
+
+struct LearnerSettings {
+  std::string weighting = "reward-to-go";  // reward-to-go (the paper) | return
+  std::string transform = "none";          // none | shift-min | exp
+  double beta = 10.0;                      // exp transform only
+  int importance_best_k = 0;               // reuse the best k rollouts seen so far (0 = off)
+  double variance_floor = 1e-8;
+  double variance_ceiling = 1.0;
+  int em_iterations = 1;
+  double cmaes_sigma0 = 0.1;
+  bool cmaes_separable = false;
+};
+
+struct RtSettings {
+  double control_rate_hz = 100.0;
+  std::string clock = "virtual";     // virtual (lockstep with a simulated plant) | steady (CLOCK_MONOTONIC)
+  int fifo_priority = 80;            // SCHED_FIFO priority of the RT thread (steady clock only; 0 = off)
+  int cpu = -1;                      // pin the RT thread (-1: no affinity)
+  bool lock_memory = false;          // mlockall (steady clock only)
+  double bus_timeout_s = 0.5;        // silent-bus check at start, and the lockstep read deadline
+  double read_budget_fraction = 0.5; // steady clock: a read's deadline is this fraction of the period
+};
+
+struct ArmSettings {
+  int joints = 20;  // d links of length 1/d
+  int steps = 50;   // T (one revolution of the target)
+};
+
+struct NaoSettings {
+  double episode_s = 2.0;  // T = episode_s · control rate
+  double alpha = 0.0;      // reward weights (<= 0: the task's documented default)
+  double beta = 0.0;
+  double gamma = 0.0;
+  std::string filmstrip = "";  // "": none; else a PNG written after training (mean policy)
+};
+
+struct CanSettings {
+  std::string interface = "vcan0";
+  int first_node_id = 1;
+};
+
+struct Settings {
+  RunSettings run;
+  PolicySettings policy;
+  LearnerSettings learner;
+  RtSettings rt;
+  ArmSettings arm;
+  NaoSettings nao;
+  CanSettings can;
+};
+
+// Reads a TOML file over the defaults. Throws SettingsError.
+Settings load_settings_file(const std::filesystem::path& path, Settings base = Settings{});
+// Parses TOML text (for tests and for settings.toml of a run). `origin` names it in messages.
+Settings parse_settings(const std::string& toml_text, const std::string& origin, Settings base = Settings{});
+// Applies "section.key=value". Throws SettingsError on an unknown key or a malformed value.
+void apply_override(Settings& s, const std::string& assignment);
+// Range and choice checks across all settings. Throws SettingsError.
+void validate(const Settings& s);
+// Every setting, as TOML (round-trips through parse_settings exactly).
+std::string to_toml(const Settings& s);
+// The keys, in order, with their documentation (for `lsps settings`).
+std::vector<std::pair<std::string, std::string>> setting_keys();
+
+struct SettingsError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace lsps::apps

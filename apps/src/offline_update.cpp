@@ -1,0 +1,81 @@
+#include <cmath>
+
+#include "lsps/apps/commands.hpp"
+#include "lsps/apps/learner_factory.hpp"
+#include "lsps/apps/policy_file.hpp"
+#include "lsps/apps/rollout_log.hpp"
+#include "lsps/apps/train.hpp"
+
+namespace lsps::apps {
+
+UpdateReport offline_update(const UpdateOptions& o) {
+  Settings s = o.settings;
+  try {
+    validate(s);
+  } catch (const SettingsError& e) {
+    throw CommandError(kExitUsage, e.what());
+  }
+  if (!is_reward_weighted(s.run.algorithm))
+    throw CommandError(kExitUsage, "lsps update runs one EM update (peppcer, peppcer-diag, power, power-adaptive); "
+                                   "the state of " + s.run.algorithm + " is more than a policy file");
+  PolicyFile pf;
+  TaskShape shape;
+  try {
+    pf = read_policy_file(o.policy);
+    shape = task_shape(s);
+    check_policy_fits(pf, o.policy.string(), s.run.task, shape.joints, shape.features);
+  } catch (const CommandError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw CommandError(kExitUsage, e.what());
+  }
+  if (s.run.algorithm.rfind("peppcer", 0) == 0 && pf.policy.projection.cols() == 0)
+    throw CommandError(kExitUsage, o.policy.string() + " has no latent projection W: it is not a PePPcEr policy");
+  RolloutLogScan scan;
+  try {
+    scan = scan_rollout_log(o.rollouts);
+  } catch (const std::exception& e) {
+    throw CommandError(kExitUsage, e.what());
+  }
+  learner::RolloutBatch batch;
+  UpdateReport rep;
+  double sum = 0.0;
+  for (const LoggedEpisode& e : scan.episodes) {
+    const bool wanted = e.kind == EpisodeKind::kSample && e.usable() &&
+                        (o.all_rollouts || e.policy_version == pf.version);
+    if (!wanted) {
+      ++rep.rollouts_skipped;
+      continue;
+    }
+    if (e.theta.rows() != shape.joints || e.theta.cols() != shape.features || e.rewards.size() != shape.steps)
+      throw CommandError(kExitUsage, o.rollouts.string() + ": episode " + std::to_string(e.episode_id) +
+                                         " does not fit the task's sizes (other settings?)");
+    batch.push_back(e.to_rollout());
+    sum += e.total_return();
+  }
+  if (batch.empty())
+    throw CommandError(kExitUsage, o.rollouts.string() + ": no usable rollout drawn from policy version " +
+                                       std::to_string(pf.version) + " (use --all to learn from every rollout)");
+  s.run.rollouts_per_iteration = static_cast<int>(batch.size());
+  std::unique_ptr<learner::Learner> l;
+  try {
+    l = make_learner(s, shape, &pf.policy);
+  } catch (const std::exception& e) {
+    throw CommandError(kExitUsage, std::string("cannot build the learner from the policy: ") + e.what());
+  }
+  const learner::Result r = l->update(batch);
+  if (!r) throw CommandError(kExitRun, "the update failed, nothing written: " + r.error);
+  PolicyFile out = policy_snapshot(*l, s);
+  out.version = pf.version + 1;
+  try {
+    write_policy_file(o.out, out);
+  } catch (const std::exception& e) {
+    throw CommandError(kExitRun, e.what());
+  }
+  rep.rollouts_used = static_cast<int>(batch.size());
+  rep.mean_return = sum / static_cast<double>(batch.size());
+  rep.new_version = out.version;
+  return rep;
+}
+
+}  // namespace lsps::apps

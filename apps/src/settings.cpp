@@ -1,0 +1,302 @@
+#include "lsps/apps/settings.hpp"
+
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <variant>
+
+namespace lsps::apps {
+namespace {
+
+using FieldPtr = std::variant<std::string*, int*, std::int64_t*, double*, bool*>;
+
+struct Field {
+  std::string section;
+  std::string key;
+  FieldPtr ptr;
+  std::string doc;
+  std::string full() const { return section + "." + key; }
+};
+
+std::vector<Field> fields(Settings& s) {
+  return {
+      {"run", "task", &s.run.task, "arm-ik | nao-stand"},
+      {"run", "algorithm", &s.run.algorithm, "peppcer | peppcer-diag | power | power-adaptive | cmaes"},
+      {"run", "backend", &s.run.backend, "sim | can"},
+      {"run", "iterations", &s.run.iterations, "policy updates"},
+      {"run", "rollouts_per_iteration", &s.run.rollouts_per_iteration, "H (CMA-ES: lambda)"},
+      {"run", "seed", &s.run.seed, "random seed (sampling, W initialisation)"},
+      {"run", "output", &s.run.output, "run folder"},
+      {"run", "evaluate", &s.run.evaluate, "noise-free mean episode after every update"},
+      {"policy", "latent", &s.policy.latent, "latent dimensions N"},
+      {"policy", "features", &s.policy.features, "features P"},
+      {"policy", "feature_width", &s.policy.feature_width, "Gaussian width in phase units (<= 0: spacing)"},
+      {"policy", "initial_variance", &s.policy.initial_variance, "initial exploration variance"},
+      {"policy", "w_scale", &s.policy.w_scale, "std of the random initial W"},
+      {"learner", "weighting", &s.learner.weighting, "reward-to-go | return"},
+      {"learner", "transform", &s.learner.transform, "none | shift-min | exp"},
+      {"learner", "beta", &s.learner.beta, "exp transform temperature"},
+      {"learner", "importance_best_k", &s.learner.importance_best_k, "best k rollouts reused (0 = off)"},
+      {"learner", "variance_floor", &s.learner.variance_floor, "lower bound of every variance"},
+      {"learner", "variance_ceiling", &s.learner.variance_ceiling, "upper bound of every variance"},
+      {"learner", "em_iterations", &s.learner.em_iterations, "inner EM sweeps per update (PePPcEr)"},
+      {"learner", "cmaes_sigma0", &s.learner.cmaes_sigma0, "CMA-ES initial step size"},
+      {"learner", "cmaes_separable", &s.learner.cmaes_separable, "separable (diagonal) CMA-ES"},
+      {"rt", "control_rate_hz", &s.rt.control_rate_hz, "control rate"},
+      {"rt", "clock", &s.rt.clock, "virtual | steady"},
+      {"rt", "fifo_priority", &s.rt.fifo_priority, "SCHED_FIFO priority (steady clock; 0 = off)"},
+      {"rt", "cpu", &s.rt.cpu, "CPU of the RT thread (-1 = any)"},
+      {"rt", "lock_memory", &s.rt.lock_memory, "mlockall (steady clock)"},
+      {"rt", "bus_timeout_s", &s.rt.bus_timeout_s, "silent-bus check and lockstep read deadline"},
+      {"rt", "read_budget_fraction", &s.rt.read_budget_fraction, "steady clock: read deadline / period"},
+      {"arm", "joints", &s.arm.joints, "links of the planar arm"},
+      {"arm", "steps", &s.arm.steps, "steps T of an episode"},
+      {"nao", "episode_s", &s.nao.episode_s, "episode length"},
+      {"nao", "alpha", &s.nao.alpha, "reward weight of the head height (<= 0: task default)"},
+      {"nao", "beta", &s.nao.beta, "reward weight of the right foot height (<= 0: task default)"},
+      {"nao", "gamma", &s.nao.gamma, "reward weight of the left foot height (<= 0: task default)"},
+      {"nao", "filmstrip", &s.nao.filmstrip, "PNG filmstrip of the final mean policy (\"\" = none)"},
+      {"can", "interface", &s.can.interface, "SocketCAN interface"},
+      {"can", "first_node_id", &s.can.first_node_id, "CAN node id of joint 0"},
+  };
+}
+
+Field* find_field(std::vector<Field>& fs, const std::string& full) {
+  for (auto& f : fs)
+    if (f.full() == full) return &f;
+  return nullptr;
+}
+
+std::string where(const std::string& origin, const toml::source_region& src) {
+  if (src.begin.line == 0) return origin;
+  return origin + ":" + std::to_string(src.begin.line);
+}
+
+void set_from_node(Field& f, const toml::node& node, const std::string& at) {
+  auto type_error = [&](const char* expected) {
+    throw SettingsError(at + ": setting " + f.full() + " must be " + expected);
+  };
+  std::visit(
+      [&](auto* p) {
+        using T = std::remove_pointer_t<decltype(p)>;
+        if constexpr (std::is_same_v<T, std::string>) {
+          if (!node.is_string()) type_error("a string");
+          *p = node.value<std::string>().value();
+        } else if constexpr (std::is_same_v<T, bool>) {
+          if (!node.is_boolean()) type_error("true or false");
+          *p = node.value<bool>().value();
+        } else if constexpr (std::is_same_v<T, double>) {
+          if (!node.is_number()) type_error("a number");
+          *p = node.value<double>().value();
+        } else {
+          if (!node.is_integer()) type_error("an integer");
+          const std::int64_t v = node.value<std::int64_t>().value();
+          if constexpr (std::is_same_v<T, int>) {
+            if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+              type_error("an integer in the int range");
+            *p = static_cast<int>(v);
+          } else {
+            *p = v;
+          }
+        }
+      },
+      f.ptr);
+}
+
+void apply_table(Settings& s, const toml::table& root, const std::string& origin) {
+  auto fs = fields(s);
+  for (const auto& [section_key, section_node] : root) {
+    const std::string section(section_key.str());
+    const toml::table* table = section_node.as_table();
+    if (table == nullptr)
+      throw SettingsError(where(origin, section_node.source()) + ": '" + section +
+                          "' must be a [section] (settings are section.key)");
+    for (const auto& [key, node] : *table) {
+      const std::string full = section + "." + std::string(key.str());
+      Field* f = find_field(fs, full);
+      if (f == nullptr)
+        throw SettingsError(where(origin, node.source()) + ": unknown setting " + full +
+                            " (lsps settings lists them)");
+      set_from_node(*f, node, where(origin, node.source()));
+    }
+  }
+}
+
+template <class... Choices>
+void require_choice(const std::string& key, const std::string& value, Choices... choices) {
+  const std::set<std::string> allowed{choices...};
+  if (allowed.count(value) == 0) {
+    std::string list;
+    for (const auto& c : allowed) list += (list.empty() ? "" : ", ") + c;
+    throw SettingsError("setting " + key + " = \"" + value + "\" is not one of: " + list);
+  }
+}
+
+void require(bool condition, const std::string& message) {
+  if (!condition) throw SettingsError(message);
+}
+
+}  // namespace
+
+Settings parse_settings(const std::string& toml_text, const std::string& origin, Settings base) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, origin);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream msg;
+    msg << origin << ":" << e.source().begin.line << ":" << e.source().begin.column
+        << ": broken TOML: " << e.description();
+    throw SettingsError(msg.str());
+  }
+  apply_table(base, root, origin);
+  return base;
+}
+
+Settings load_settings_file(const std::filesystem::path& path, Settings base) {
+  toml::table root;
+  try {
+    root = toml::parse_file(path.string());
+  } catch (const toml::parse_error& e) {
+    std::ostringstream msg;
+    msg << path.string() << ":" << e.source().begin.line << ":" << e.source().begin.column
+        << ": broken TOML: " << e.description();
+    throw SettingsError(msg.str());
+  }
+  apply_table(base, root, path.string());
+  return base;
+}
+
+void apply_override(Settings& s, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw SettingsError("override '" + assignment + "' must look like section.key=value");
+  const std::string key = assignment.substr(0, eq);
+  const std::string value = assignment.substr(eq + 1);
+  auto fs = fields(s);
+  Field* f = find_field(fs, key);
+  if (f == nullptr) throw SettingsError("unknown setting " + key + " (lsps settings lists them)");
+  auto bad = [&](const char* expected) {
+    throw SettingsError("override " + key + "=" + value + ": the value must be " + expected);
+  };
+  std::visit(
+      [&](auto* p) {
+        using T = std::remove_pointer_t<decltype(p)>;
+        if constexpr (std::is_same_v<T, std::string>) {
+          *p = value;
+        } else if constexpr (std::is_same_v<T, bool>) {
+          if (value == "true") *p = true;
+          else if (value == "false") *p = false;
+          else bad("true or false");
+        } else if constexpr (std::is_same_v<T, double>) {
+          std::size_t used = 0;
+          double v = 0.0;
+          try {
+            v = std::stod(value, &used);
+          } catch (...) {
+            bad("a number");
+          }
+          if (used != value.size()) bad("a number");
+          *p = v;
+        } else {
+          std::size_t used = 0;
+          long long v = 0;
+          try {
+            v = std::stoll(value, &used);
+          } catch (...) {
+            bad("an integer");
+          }
+          if (used != value.size()) bad("an integer");
+          if constexpr (std::is_same_v<T, int>) {
+            if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+              bad("an integer in the int range");
+            *p = static_cast<int>(v);
+          } else {
+            *p = static_cast<std::int64_t>(v);
+          }
+        }
+      },
+      f->ptr);
+}
+
+void validate(const Settings& s) {
+  require_choice("run.task", s.run.task, "arm-ik", "nao-stand");
+  require_choice("run.algorithm", s.run.algorithm, "peppcer", "peppcer-diag", "power",
+                 "power-adaptive", "cmaes");
+  require_choice("run.backend", s.run.backend, "sim", "can");
+  require(s.run.iterations >= 1, "setting run.iterations must be >= 1");
+  require(s.run.rollouts_per_iteration >= 2, "setting run.rollouts_per_iteration must be >= 2");
+  require(!s.run.output.empty(), "setting run.output must name a folder");
+  require(s.policy.latent >= 1 && s.policy.latent <= 12, "setting policy.latent must be in 1..12");
+  require(s.policy.features >= 2 && s.policy.features <= 32, "setting policy.features must be in 2..32");
+  require(std::isfinite(s.policy.feature_width), "setting policy.feature_width must be finite");
+  require(s.policy.initial_variance > 0.0 && std::isfinite(s.policy.initial_variance),
+          "setting policy.initial_variance must be > 0");
+  require(s.policy.w_scale > 0.0 && std::isfinite(s.policy.w_scale), "setting policy.w_scale must be > 0");
+  require_choice("learner.weighting", s.learner.weighting, "reward-to-go", "return");
+  require_choice("learner.transform", s.learner.transform, "none", "shift-min", "exp");
+  require(s.learner.beta > 0.0, "setting learner.beta must be > 0");
+  require(s.learner.importance_best_k >= 0, "setting learner.importance_best_k must be >= 0");
+  require(s.learner.variance_floor > 0.0 && s.learner.variance_ceiling >= s.learner.variance_floor,
+          "settings learner.variance_floor/_ceiling need 0 < floor <= ceiling");
+  require(s.learner.em_iterations >= 1, "setting learner.em_iterations must be >= 1");
+  require(s.learner.cmaes_sigma0 > 0.0, "setting learner.cmaes_sigma0 must be > 0");
+  require(s.rt.control_rate_hz > 0.0 && s.rt.control_rate_hz <= 10000.0,
+          "setting rt.control_rate_hz must be in (0, 10000]");
+  require_choice("rt.clock", s.rt.clock, "virtual", "steady");
+  require(s.rt.fifo_priority >= 0 && s.rt.fifo_priority <= 99, "setting rt.fifo_priority must be in 0..99");
+  require(s.rt.bus_timeout_s > 0.0, "setting rt.bus_timeout_s must be > 0");
+  require(s.rt.read_budget_fraction > 0.0 && s.rt.read_budget_fraction < 1.0,
+          "setting rt.read_budget_fraction must be in (0, 1)");
+  require(s.arm.joints >= 2 && s.arm.joints <= 32, "setting arm.joints must be in 2..32");
+  require(s.arm.steps >= 2 && s.arm.steps <= 512, "setting arm.steps must be in 2..512");
+  require(s.nao.episode_s > 0.0, "setting nao.episode_s must be > 0");
+  require(s.can.first_node_id >= 0, "setting can.first_node_id must be >= 0");
+}
+
+std::string to_toml(const Settings& s_in) {
+  Settings s = s_in;
+  auto fs = fields(s);
+  std::ostringstream out;
+  out << "# Every setting in force for this run (lsps writes this; `lsps train --resume` reads it).\n";
+  std::string section;
+  for (const Field& f : fs) {
+    if (f.section != section) {
+      section = f.section;
+      out << "\n[" << section << "]\n";
+    }
+    out << f.key << " = ";
+    std::visit(
+        [&](auto* p) {
+          using T = std::remove_pointer_t<decltype(p)>;
+          if constexpr (std::is_same_v<T, std::string>) {
+            out << toml::value<std::string>(*p);
+          } else if constexpr (std::is_same_v<T, bool>) {
+            out << (*p ? "true" : "false");
+          } else if constexpr (std::is_same_v<T, double>) {
+            char buf[64];
+            std::snprintf(buf, sizeof buf, "%.17g", *p);
+            std::string text(buf);
+            if (text.find_first_of(".eEn") == std::string::npos) text += ".0";  // stays a float
+            out << text;
+          } else {
+            out << *p;
+          }
+        },
+        f.ptr);
+    out << "  # " << f.doc << "\n";
+  }
+  return out.str();
+}
+
+std::vector<std::pair<std::string, std::string>> setting_keys() {
+  Settings s;
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const Field& f : fields(s)) out.emplace_back(f.full(), f.doc);
+  return out;
+}
+
+}  // namespace lsps::apps
