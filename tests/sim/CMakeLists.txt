@@ -1,0 +1,13 @@
+# sim/ tests: the NAO model, its physics, the task. (sim/arm and sim/drive_emulator add their own.)
+if(TARGET lsps_sim_nao)
+  lsps_add_gtest(lsps_sim_nao_model_test SOURCES nao_model_test.cpp LIBS lsps::sim LABELS sim TIMEOUT 120)
+  lsps_add_gtest(lsps_sim_nao_physics_test SOURCES nao_physics_test.cpp LIBS lsps::sim LABELS sim TIMEOUT 240)
+  lsps_add_gtest(lsps_sim_one_leg_stand_test SOURCES one_leg_stand_test.cpp LIBS lsps::sim LABELS sim tsan TIMEOUT 240)
+  add_dependencies(lsps_tsan_tests lsps_sim_one_leg_stand_test)
+endif()
+# Other sim/ parts keep their tests in their own sub-folders here.
+foreach(part arm drive_emulator)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()

@@ -1,0 +1,65 @@
+// The one-leg-stand reward and the offline runners.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lsps/rt/rng.hpp"
+#include "lsps/sim/one_leg_stand.hpp"
+
+namespace lsps::sim {
+namespace {
+
+TEST(OneLegStandReward, IsOneAtTheBestReachableValuesAndBelowElsewhere) {
+  OneLegStandReward r;
+  EXPECT_NEAR(r(r.head_max_m, r.right_foot_max_m, 0.0), 1.0, 1e-12);
+  EXPECT_NEAR(r(1.0, 1.0, -0.01), 1.0, 1e-12);  // clipped: never above 1
+  // Closed form at a standing robot: exp(α(h − h_max) − β rf_max).
+  EXPECT_NEAR(r(0.44, 0.0, 0.0), std::exp(30.0 * (0.44 - 0.46) - 50.0 * 0.08), 1e-12);
+  EXPECT_LT(r(0.44, 0.05, 0.0), r(0.44, 0.06, 0.0));
+  EXPECT_LT(r(0.44, 0.05, 0.01), r(0.44, 0.05, 0.0));
+  EXPECT_LT(r(0.10, 0.08, 0.0), r(0.44, 0.0, 0.0));  // falling with the foot up is worse than standing
+  EXPECT_TRUE(std::isnan(r(std::nan(""), 0.0, 0.0)));
+}
+
+TEST(OneLegStandRunner, ZeroPolicyStandsStill) {
+  OneLegStandRunner runner;
+  NaoTheta theta = NaoTheta::Zero(kNaoJoints, runner.settings().features);
+  const OneLegStandResult r = runner.run(theta);
+  EXPECT_FALSE(r.fallen);
+  EXPECT_NEAR(r.head_height_m, runner.standinit_head_height_m(), 0.003);
+  EXPECT_LT(r.right_foot_m, 0.002);
+  EXPECT_EQ(r.position_clamps, 0);
+}
+
+TEST(OneLegStandRunner, MeanIncrementsIntegrateToTheTargetPosture) {
+  // Θ with one constant row: normalised features sum to 1 per step, so the knee target moves by
+  // exactly Θ per step and the final knee angle tracks StandInit + T·Θ.
+  OneLegStandRunner runner;
+  const int T = runner.settings().steps;
+  NaoTheta theta = NaoTheta::Zero(kNaoJoints, runner.settings().features);
+  theta.row(kHeadYaw).setConstant(0.3 / T);
+  runner.run(theta);
+  EXPECT_NEAR(runner.plant().sensors().q_rad[kHeadYaw], 0.3, 0.02);
+}
+
+TEST(OneLegStandPool, TwoWorkersGiveTheSameResultsAsOneRunner) {
+  OneLegStandSettings settings;
+  settings.steps = 60;
+  OneLegStandPool pool(2, settings);
+  OneLegStandRunner single(settings);
+  rt::Rng rng(7);
+  std::vector<NaoTheta> batch;
+  for (int e = 0; e < 4; ++e) {
+    NaoTheta t(kNaoJoints, settings.features);
+    for (int j = 0; j < kNaoJoints; ++j)
+      for (int k = 0; k < settings.features; ++k) t(j, k) = 0.002 * rng.normal();
+    batch.push_back(t);
+  }
+  const auto results = pool.evaluate(batch);
+  ASSERT_EQ(results.size(), batch.size());
+  for (std::size_t e = 0; e < batch.size(); ++e)
+    EXPECT_EQ(results[e].reward, single.run(batch[e]).reward) << "episode " << e;
+}
+
+}  // namespace
+}  // namespace lsps::sim
