@@ -11,7 +11,8 @@ add_library(lsps_sim_nao STATIC
   src/servo_force.cpp
   src/nao_model.cpp
   src/nao_plant.cpp
-  src/one_leg_stand.cpp)
+  src/one_leg_stand.cpp
+  src/plant_bus.cpp)
 add_library(lsps::sim ALIAS lsps_sim_nao)
 set_target_properties(lsps_sim_nao PROPERTIES EXPORT_NAME sim)
 target_include_directories(lsps_sim_nao PUBLIC

@@ -1,0 +1,99 @@
+// sim::PlantBus: the hal::JointBus over lock-free mailboxes to a plant thread.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lsps/rt/clock.hpp"
+#include "lsps/sim/plant_bus.hpp"
+
+namespace lsps::sim {
+namespace {
+
+PlantBusConfig lockstep() {
+  PlantBusConfig c;
+  c.plant.settle_s = 0.2;
+  return c;
+}
+
+hal::JointCommand hold(const NaoPlant& reference) { return reference.hold_command(kStandInit); }
+
+TEST(PlantBus, LockstepStepsExactlyOncePerCommand) {
+  PlantBus bus(lockstep());
+  NaoPlant reference(lockstep().plant);  // the same plant, stepped directly on this thread
+  EXPECT_EQ(bus.joints(), kNaoJoints);
+  hal::JointState state;
+  ASSERT_EQ(bus.read(state, 0), hal::BusStatus::kOk);  // StandInit before any command
+  EXPECT_NEAR(state.position_rad[kLKneePitch], reference.sensors().q_rad[kLKneePitch], 1e-12);
+  hal::JointCommand cmd = hold(reference);
+  cmd.position_rad[kHeadYaw] = 0.2;
+  for (int k = 0; k < 50; ++k) {
+    ASSERT_EQ(bus.write(cmd), hal::BusStatus::kOk);
+    ASSERT_EQ(bus.read(state, 0), hal::BusStatus::kOk) << "step " << k;
+    reference.step(cmd);
+  }
+  EXPECT_EQ(bus.plant_steps(), 50u);
+  EXPECT_EQ(state.stamp_ns, 50 * 10'000'000);
+  // Bit-identical to stepping the plant directly: the bus adds nothing to the physics.
+  for (int j = 0; j < kNaoJoints; ++j) EXPECT_EQ(state.position_rad[j], reference.sensors().q_rad[j]);
+  NaoSensors task;
+  ASSERT_TRUE(bus.read_task_sensors(task));
+  EXPECT_EQ(task.head_height_m, reference.sensors().head_height_m);
+}
+
+TEST(PlantBus, ReadWithoutACommandTimesOutStale) {
+  PlantBusConfig c = lockstep();
+  c.lockstep_timeout_ns = 20'000'000;
+  PlantBus bus(c);
+  hal::JointState state;
+  ASSERT_EQ(bus.read(state, 0), hal::BusStatus::kOk);
+  EXPECT_EQ(bus.read(state, 0), hal::BusStatus::kTimeout);
+  EXPECT_EQ(state.status[0], hal::JointStatus::kStale);
+  EXPECT_EQ(bus.timeouts(), 1u);
+}
+
+TEST(PlantBus, ResetRequestReturnsToStandInit) {
+  PlantBus bus(lockstep());
+  hal::JointState state;
+  bus.read(state, 0);
+  const double knee0 = state.position_rad[kLKneePitch];
+  NaoPlant reference(lockstep().plant);
+  hal::JointCommand limp = reference.limp_command();
+  for (int k = 0; k < 40; ++k) {
+    bus.write(limp);
+    bus.read(state, 0);
+  }
+  EXPECT_GT(std::abs(state.position_rad[kLKneePitch] - knee0), 0.05);  // it sagged
+  bus.request_reset();
+  const hal::JointCommand h = hold(reference);
+  bus.write(h);
+  ASSERT_EQ(bus.read(state, 0), hal::BusStatus::kOk);
+  EXPECT_NEAR(state.position_rad[kLKneePitch], knee0, 0.01);
+}
+
+TEST(PlantBus, PacedModeRunsInRealTime) {
+  PlantBusConfig c = lockstep();
+  c.mode = PlantBusMode::kPaced;
+  PlantBus bus(c);
+  NaoPlant reference(c.plant);
+  bus.write(hold(reference));
+  hal::JointState state;
+  const std::int64_t start = rt::SteadyClock::now_ns();
+  int fresh = 0;
+  while (rt::SteadyClock::now_ns() - start < 300'000'000)
+    if (bus.read(state, rt::SteadyClock::now_ns() + 50'000'000) == hal::BusStatus::kOk) ++fresh;
+  bus.stop();
+  // 0.3 s at 100 Hz is about 30 periods; the plant neither runs ahead nor stalls.
+  EXPECT_GE(bus.plant_steps(), 20u);
+  EXPECT_LE(bus.plant_steps(), 32u);
+  EXPECT_GE(fresh, 15);
+  EXPECT_EQ(bus.write(hold(reference)), hal::BusStatus::kClosed);
+}
+
+TEST(PlantBus, ConstructionFailureIsRethrown) {
+  PlantBusConfig c = lockstep();
+  c.plant.data_dir = "/nonexistent";
+  EXPECT_THROW(PlantBus bus(c), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace lsps::sim
