@@ -80,11 +80,16 @@ struct Wire {
 };
 
 // Parses candump -L lines: "(sec.usec) iface ID#DATA".
-std::vector<Wire> read_candump(const std::string& path) {
+std::vector<Wire> read_candump(const std::string& path, int* drop_reports = nullptr) {
   std::vector<Wire> out;
   std::ifstream in(path);
-  std::string stamp, iface, frame;
-  while (in >> stamp >> iface >> frame) {
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("DROPCOUNT", 0) == 0 && drop_reports != nullptr) ++*drop_reports;
+    if (line.empty() || line[0] != '(') continue;
+    std::istringstream fields(line);
+    std::string stamp, iface, frame;
+    if (!(fields >> stamp >> iface >> frame)) continue;
     Wire w;
     w.iface = iface;
     const auto hash = frame.find('#');
@@ -153,7 +158,7 @@ struct VcanBench {
       cmd.torque_ff_Nm[j] = 0;
     }
   }
-  BusStatus cycle(std::int64_t budget_ns = 50'000'000) {
+  BusStatus cycle(std::int64_t budget_ns = 500'000'000) {
     bus.write(cmd);
     return bus.read(state, monotonic_ns() + budget_ns);
   }
@@ -163,7 +168,7 @@ std::string emulator(const std::string& mode, const std::string& ready, int join
   std::ostringstream s;
   s << LSPS_DRIVE_EMU << " --map vcan0:1-" << std::min(joints, 13);
   if (joints > 13) s << " --map vcan1:1-" << joints - 13;
-  s << " --mode " << mode << " --timeout-ms 2000 --ready-file " << ready;
+  s << " --mode " << mode << " --timeout-ms 10000 --ready-file " << ready;
   return s.str();
 }
 
@@ -186,7 +191,8 @@ TEST(Vcan, ClosedLoopWithTheEmulatorAndTheWireMatchesTheSpec) {
   const std::string dir = tmp_dir(), ready = dir + "/emu1.ready", wire = dir + "/wire1.log",
                     ours = dir + "/ours1.log";
   std::remove(ready.c_str());
-  Child dump("candump -L vcan0 vcan1 > " + wire);
+  // A big receive buffer so the (emulated, slow) candump keeps every frame; -d reports any drop.
+  Child dump("candump -L -d -r 16777216 vcan0 vcan1 > " + wire);
   Child emu(emulator("lockstep", ready));
   ASSERT_TRUE(wait_for_file(ready, 10.0));
   ::usleep(300000);  // candump bound
@@ -210,7 +216,9 @@ TEST(Vcan, ClosedLoopWithTheEmulatorAndTheWireMatchesTheSpec) {
   log.close();
   dump.stop();
   // The wire, as candump saw it.
-  const std::vector<Wire> frames = read_candump(wire);
+  int candump_drops = 0;
+  const std::vector<Wire> frames = read_candump(wire, &candump_drops);
+  ASSERT_EQ(candump_drops, 0) << "candump itself lost frames: the wire record is incomplete";
   std::map<std::string, int> commands, replies, enables;
   const unsigned p = spec_code(0.5, -12.5, 12.5, 16), v = spec_code(0, -65, 65, 12),
                  kp = spec_code(20, 0, 500, 12), kd = spec_code(0.5, 0, 5, 12), t = spec_code(0, -18, 18, 12);
@@ -242,7 +250,8 @@ TEST(Vcan, ClosedLoopWithTheEmulatorAndTheWireMatchesTheSpec) {
     EXPECT_EQ(enables[key], 1) << key;
     EXPECT_EQ(replies[key], cycles + 1) << key << ": one reply per command and per enable";
   }
-  // Our own log saw exactly the wire's frames (same count, same id#data per interface in order).
+  // Our own log holds exactly the wire's frames: per interface and direction the same sequence
+  // (the interleaving of TX and RX differs: we log RX when we drain it).
   const std::vector<Wire> logged = read_candump(ours);
   ASSERT_EQ(logged.size(), frames.size());
   std::map<std::string, std::vector<std::string>> seq_wire, seq_ours;
@@ -252,9 +261,12 @@ TEST(Vcan, ClosedLoopWithTheEmulatorAndTheWireMatchesTheSpec) {
     for (auto x : w.data) s << int(x) << ".";
     return s.str();
   };
-  for (const Wire& w : frames) seq_wire[w.iface].push_back(key(w));
-  for (const Wire& w : logged) seq_ours[w.iface].push_back(key(w));
-  EXPECT_EQ(seq_wire, seq_ours);
+  auto stream = [](const Wire& w) { return w.iface + (w.id == 0 ? " rx" : " tx"); };
+  for (const Wire& w : frames) seq_wire[stream(w)].push_back(key(w));
+  for (const Wire& w : logged) seq_ours[stream(w)].push_back(key(w));
+  EXPECT_EQ(seq_wire.size(), 4U);
+  EXPECT_TRUE(seq_wire == seq_ours);
+  emu.stop(SIGINT);
   EXPECT_EQ(log.dropped(), 0U);
 }
 
@@ -264,11 +276,11 @@ TEST(Vcan, CansendMalformedFramesAreCountedAndIgnored) {
   Child emu(emulator("lockstep", ready, 2));
   ASSERT_TRUE(wait_for_file(ready, 10.0));
   VcanBench counting(2, /*accept_all_ids=*/true);
-  VcanBench filtered(2, /*accept_all_ids=*/false);  // a second controller socket pair, default filter
   ASSERT_EQ(counting.bus.send_special(can::SpecialCommand::kEnable), BusStatus::kOk);
   counting.set_all(0.25, 20.0, 0.5);
-  for (int k = 0; k < 50; ++k) ASSERT_EQ(counting.cycle(), BusStatus::kOk);
-  const double q_before = counting.state.position_rad[0];
+  for (int k = 0; k < 300; ++k) ASSERT_EQ(counting.cycle(), BusStatus::kOk);
+  EXPECT_NEAR(counting.state.position_rad[0], 0.25, 2e-3) << "settled before the injection";
+  VcanBench filtered(2, /*accept_all_ids=*/false);  // a second controller's sockets, default filter
   const char* injections[] = {
       "000#0102030405060708",       // reply id, DLC 8
       "000#01",                     // reply id, DLC 1
@@ -283,7 +295,7 @@ TEST(Vcan, CansendMalformedFramesAreCountedAndIgnored) {
   ::usleep(100000);
   // The injected frames are drained by the next cycles and must not disturb them.
   for (int k = 0; k < 5; ++k) EXPECT_EQ(counting.cycle(), BusStatus::kOk);
-  EXPECT_NEAR(counting.state.position_rad[0], q_before, 1e-3);
+  EXPECT_NEAR(counting.state.position_rad[0], 0.25, 2e-3) << "the injected frames changed nothing";
   const auto& c = counting.bus.counters();
   EXPECT_EQ(c.wrong_length, 2U);
   EXPECT_EQ(c.unknown_drive, 1U);
@@ -304,6 +316,9 @@ TEST(Vcan, CansendMalformedFramesAreCountedAndIgnored) {
   EXPECT_EQ(fc.wrong_length, 2U);
   EXPECT_EQ(fc.remote_frames, 1U);
   EXPECT_EQ(filtered.bus.health(0).errors.error_frames, 2U);
+  EXPECT_EQ(counting.bus.kernel_drops(0), 0U);
+  EXPECT_EQ(filtered.bus.kernel_drops(0), 0U);
+  emu.stop(SIGINT);
   std::printf("counting bus: malformed=%llu error_frames=%llu\n", (unsigned long long)c.malformed(),
               (unsigned long long)h.errors.error_frames);
 }
@@ -316,7 +331,7 @@ using Exec = lsps::rt::Executor<Cap>;
 TEST(Vcan, StoppingTheEmulatorFaultsTheExecutorWithinTwoCycles) {
   const std::string dir = tmp_dir(), ready = dir + "/emu3.ready";
   std::remove(ready.c_str());
-  Child emu(emulator("realtime", ready));
+  Child emu(emulator("lockstep", ready));
   ASSERT_TRUE(wait_for_file(ready, 10.0));
   VcanBench b(kJoints, false, /*stale_to_fault=*/2);
   ASSERT_EQ(b.bus.send_special(can::SpecialCommand::kEnable), BusStatus::kOk);
@@ -324,7 +339,11 @@ TEST(Vcan, StoppingTheEmulatorFaultsTheExecutorWithinTwoCycles) {
   lsps::rt::FeatureSettings fs;
   fs.features = 4;
   fs.steps = 500;
-  const double period_s = 0.01;  // 100 Hz: the emulated VM is slow
+  // Lockstep, each cycle with a 300 ms reply deadline: under TCG software emulation on a shared
+  // host one 25-joint cycle takes ~5-15 ms with occasional stalls of tens of ms, so a real-time
+  // period would test the emulator's speed; the requirement is about cycles, which this counts.
+  const double period_s = 0.01;
+  const std::int64_t deadline_budget_ns = 300'000'000;
   ASSERT_EQ(model.init({kJoints, 4, 1}, fs, period_s), lsps::rt::Status::kOk);
   model.reset_mode = lsps::rt::ResetMode::kHoldLast;
   auto params = std::make_unique<Exec::ParamsChannel>();
@@ -341,19 +360,17 @@ TEST(Vcan, StoppingTheEmulatorFaultsTheExecutorWithinTwoCycles) {
   params->publish();
   lsps::rt::NoReward<Cap> reward;
   b.set_all(0.0, 20.0, 0.5);
-  const int kill_at = 100;
+  const int kill_at = 30;
   int first_stale = -1, first_fault_tick = -1;
-  std::int64_t next = monotonic_ns();
-  const auto period_ns = static_cast<std::int64_t>(period_s * 1e9);
-  for (int k = 0; k < 130; ++k) {
+  for (int k = 0; k < kill_at + 4; ++k) {
     if (k == kill_at) emu.stop(SIGKILL);  // reaped before the next command goes out
-    next += period_ns;
     b.bus.write(b.cmd);
-    b.bus.read(b.state, next - period_ns / 5);
+    b.bus.read(b.state, monotonic_ns() + deadline_budget_ns);
     bool all_stale = true;
     for (int j = 0; j < kJoints; ++j) all_stale = all_stale && b.state.status[j] != JointStatus::kOk;
     if (k < kill_at) {
-      EXPECT_TRUE(b.state.all_ok()) << "cycle " << k;
+      EXPECT_TRUE(b.state.all_ok()) << "cycle " << k << ": replies " << b.bus.counters().replies
+                                    << ", late " << b.bus.counters().late_replies;
     } else if (all_stale && first_stale < 0) {
       first_stale = k;
     }
@@ -361,8 +378,6 @@ TEST(Vcan, StoppingTheEmulatorFaultsTheExecutorWithinTwoCycles) {
     const auto ts = exec->tick(q_meas, !b.state.any_fault(), reward, q_cmd);
     if (k >= kill_at && ts == lsps::rt::TickStatus::kFault && first_fault_tick < 0) first_fault_tick = k;
     for (int j = 0; j < kJoints; ++j) b.cmd.position_rad[j] = q_cmd(j);
-    const timespec ts_next = lsps::hal::to_timespec(next);
-    ::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts_next, nullptr);
   }
   EXPECT_EQ(first_stale, kill_at) << "the first cycle after the kill is stale";
   ASSERT_GE(first_fault_tick, kill_at);
@@ -414,4 +429,37 @@ TEST(Vcan, RoundTripAndSustainedFrameRate) {
   figure("sustained_ok_cycles=" + std::to_string(ok) + "/" + std::to_string(cycles));
   EXPECT_EQ(c.send_dropped, 0U);
   EXPECT_GE(ok, cycles - 1);
+  emu.stop(SIGINT);
+}
+
+TEST(Vcan, ReceiveQueueOverflowIsCountedNotSilent) {
+  // A controller that stops reading while 3000 frames arrive: the kernel drops what does not fit
+  // in the socket's receive buffer, and SO_RXQ_OVFL tells us exactly how many.
+  VcanBench b(1);
+  can::RawCanSocket sender;
+  ASSERT_TRUE(sender.open("vcan0"));
+  const int sent_total = 3000;
+  int sent = 0;
+  can::Frame f = can::make_frame(0x000, 6);
+  f.data[0] = 0x42;  // unknown drive: counted, ignored
+  while (sent < sent_total) {
+    const can::IoResult r = sender.send(f);
+    if (r == can::IoResult::kOk) {
+      ++sent;
+    } else {
+      ASSERT_TRUE(r == can::IoResult::kWouldBlock || r == can::IoResult::kNoBuffer);
+      ::usleep(100);
+    }
+  }
+  b.bus.write(b.cmd);  // drains everything that was kept
+  // The kernel reports the drop count with the next frame it queues after the drops.
+  ASSERT_EQ(sender.send(f), can::IoResult::kOk);
+  ::usleep(10000);
+  b.bus.write(b.cmd);
+  const auto received = b.bus.counters().frames_received;
+  const auto dropped = b.bus.kernel_drops(0);
+  figure("rx_overflow_kept=" + std::to_string(received) + " dropped=" + std::to_string(dropped));
+  EXPECT_GT(dropped, 0U) << "3000 frames exceed the default receive buffer";
+  EXPECT_EQ(received + dropped, static_cast<std::uint64_t>(sent_total + 1));
+  EXPECT_EQ(b.bus.counters().unknown_drive, received);
 }

@@ -46,6 +46,9 @@ bool FrameSocket::adopt(int fd, const char* name) noexcept {
     close();
     return false;
   }
+  // Receive-queue overflow counter in every message (CAN raw sockets; AF_UNIX ignores it).
+  ::setsockopt(fd_, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on);
+  drops_ = 0;
   return true;
 }
 
@@ -71,7 +74,7 @@ IoResult FrameSocket::receive(Frame& f, std::int64_t& stamp_realtime_ns) noexcep
   if (fd_ < 0) return IoResult::kClosed;
   for (;;) {
     iovec iov{&f, sizeof f};
-    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timeval))];
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timeval)) + CMSG_SPACE(sizeof(std::uint32_t))];
     msghdr msg{};
     msg.msg_iov = &iov;
     msg.msg_iovlen = 1;
@@ -98,6 +101,8 @@ IoResult FrameSocket::receive(Frame& f, std::int64_t& stamp_realtime_ns) noexcep
         std::memcpy(&tv, CMSG_DATA(c), sizeof tv);
         stamp_realtime_ns = static_cast<std::int64_t>(tv.tv_sec) * 1'000'000'000 +
                             static_cast<std::int64_t>(tv.tv_usec) * 1000;
+      } else if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+        std::memcpy(&drops_, CMSG_DATA(c), sizeof drops_);
       }
     }
     if (stamp_realtime_ns == 0) {

@@ -111,15 +111,19 @@ void DriveEmulator::close_cycle() {
 
 void DriveEmulator::advance_realtime(std::int64_t now_ns) {
   const auto dt_ns = static_cast<std::int64_t>(std::llround(config_.dt_s * 1e9));
-  // Bounded catch-up: after a long stall (debugger, VM hiccup) the plant jumps rather than spins.
+  // Bounded catch-up: after a stall (debugger, slow VM) the plant skips time rather than spins,
+  // so replies stay prompt; skipped time is counted.
   int steps = 0;
-  while (now_ns - plant_time_ns_ >= dt_ns && steps < 1000) {
+  while (now_ns - plant_time_ns_ >= dt_ns && steps < kMaxCatchUpSteps) {
     plant_->step(targets_.data(), config_.dt_s);
     ++counters_.plant_steps;
     plant_time_ns_ += dt_ns;
     ++steps;
   }
-  if (now_ns - plant_time_ns_ >= dt_ns) plant_time_ns_ = now_ns;
+  if (now_ns - plant_time_ns_ >= dt_ns) {
+    counters_.skipped_ns += static_cast<std::uint64_t>(now_ns - plant_time_ns_);
+    plant_time_ns_ = now_ns;
+  }
 }
 
 void DriveEmulator::handle(int iface, const Frame& f, std::int64_t now_ns) {

@@ -162,14 +162,14 @@ int main(int argc, char** argv) {
                 "{\"frames_received\":%llu,\"commands\":%llu,\"commands_while_disabled\":%llu,"
                 "\"enables\":%llu,\"disables\":%llu,\"zeroes\":%llu,\"replies_sent\":%llu,"
                 "\"reply_send_failures\":%llu,\"foreign_frames\":%llu,\"malformed_frames\":%llu,"
-                "\"timeouts\":%llu,\"plant_steps\":%llu,\"early_cycles\":%llu}",
+                "\"timeouts\":%llu,\"plant_steps\":%llu,\"early_cycles\":%llu,\"skipped_ms\":%.3f}",
                 (unsigned long long)c.frames_received, (unsigned long long)c.commands,
                 (unsigned long long)c.commands_while_disabled, (unsigned long long)c.enables,
                 (unsigned long long)c.disables, (unsigned long long)c.zeroes,
                 (unsigned long long)c.replies_sent, (unsigned long long)c.reply_send_failures,
                 (unsigned long long)c.foreign_frames, (unsigned long long)c.malformed_frames,
                 (unsigned long long)c.timeouts, (unsigned long long)c.plant_steps,
-                (unsigned long long)c.early_cycles);
+                (unsigned long long)c.early_cycles, static_cast<double>(c.skipped_ns) / 1e6);
   std::fprintf(stderr, "lsps-drive-emu: %s\n", json);
   if (!stats_file.empty()) std::ofstream(stats_file) << json << "\n";
   return 0;

@@ -21,6 +21,7 @@ class FrameSocket : public FrameTransport {
   IoResult send(const Frame& f) noexcept override;
   IoResult receive(Frame& f, std::int64_t& stamp_realtime_ns) noexcept override;
   int last_errno() const noexcept override { return errno_; }
+  std::uint32_t kernel_drops() const noexcept override { return drops_; }
   const char* name() const noexcept override { return name_; }
   void close() noexcept;
 
@@ -30,6 +31,7 @@ class FrameSocket : public FrameTransport {
   virtual bool software_filter() const noexcept { return false; }
   int fd_ = -1;
   int errno_ = 0;
+  std::uint32_t drops_ = 0;
   char name_[IFNAMSIZ] = {};
   ReceiveFilter filter_{};
 };

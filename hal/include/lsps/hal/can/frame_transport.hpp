@@ -43,6 +43,9 @@ class FrameTransport {
   // Set-up time only. Returns false (errno in last_errno()) if the filter could not be installed.
   virtual bool set_filter(const ReceiveFilter& filter) noexcept = 0;
   virtual int last_errno() const noexcept = 0;
+  // Frames the kernel dropped because this socket's receive queue was full (SO_RXQ_OVFL; 0 where
+  // the transport cannot tell). Cumulative since open.
+  virtual std::uint32_t kernel_drops() const noexcept = 0;
   virtual const char* name() const noexcept = 0;  // interface name for logs ("vcan0", "pair0")
 };
 

@@ -94,6 +94,8 @@ class SocketCanBus final : public JointBus {
   void set_tap(FrameTap* tap) noexcept { tap_ = tap; }
   const BusCounters& counters() const noexcept { return counters_; }
   const InterfaceHealth& health(int iface) const noexcept { return health_[iface]; }
+  // Frames the kernel dropped on interface `iface` because our receive queue was full.
+  std::uint32_t kernel_drops(int iface) const noexcept { return transports_[iface]->kernel_drops(); }
   // CLOCK_MONOTONIC time of the joint's newest reply (kernel receive stamp), 0 before the first.
   std::int64_t reply_stamp_ns(int joint) const noexcept { return reply_stamp_ns_[joint]; }
   // Frames queued but not yet accepted by the kernel.

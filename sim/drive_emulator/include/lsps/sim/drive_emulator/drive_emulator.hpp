@@ -57,10 +57,13 @@ struct DriveEmulatorCounters {
   std::uint64_t timeouts = 0;          // drives disabled by the command watchdog
   std::uint64_t plant_steps = 0;
   std::uint64_t early_cycles = 0;      // lockstep cycles closed before every drive had a command
+  std::uint64_t skipped_ns = 0;        // realtime: plant time skipped after stalls
 };
 
 class DriveEmulator {
  public:
+  static constexpr int kMaxCatchUpSteps = 20;  // realtime: plant steps per service() at most
+
   // Not RT. `plant` and transports must outlive the emulator. Returns nullptr or a message.
   const char* init(const DriveEmulatorConfig& config, Plant& plant,
                    hal::can::FrameTransport* const* transports);
