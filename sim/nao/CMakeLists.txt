@@ -12,7 +12,8 @@ add_library(lsps_sim_nao STATIC
   src/nao_model.cpp
   src/nao_plant.cpp
   src/one_leg_stand.cpp
-  src/plant_bus.cpp)
+  src/plant_bus.cpp
+  src/filmstrip.cpp)
 add_library(lsps::sim ALIAS lsps_sim_nao)
 set_target_properties(lsps_sim_nao PROPERTIES EXPORT_NAME sim)
 target_include_directories(lsps_sim_nao PUBLIC
