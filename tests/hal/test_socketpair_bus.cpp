@@ -267,3 +267,65 @@ TEST(SocketpairBus, DriveWatchdogDisablesADriveWithoutCommands) {
   EXPECT_FALSE(emu.enabled(0));
   EXPECT_EQ(emu.counters().timeouts, 1U);
 }
+
+namespace {
+// A transport in front of a socketpair end that behaves like a CAN interface with a TX queue of
+// `queue_len` frames draining one frame per `drain_every` send attempts: ENOBUFS when it is full.
+class QueueLimitedTransport final : public can::FrameTransport {
+ public:
+  QueueLimitedTransport(can::FrameTransport& inner, int queue_len) : inner_(inner), free_(queue_len) {}
+  bool is_open() const noexcept override { return inner_.is_open(); }
+  int fd() const noexcept override { return inner_.fd(); }
+  can::IoResult send(const can::Frame& f) noexcept override {
+    if (free_ == 0) {
+      ++refusals_;
+      if (refusals_ % 3 == 0) ++free_;  // the wire took a frame meanwhile
+      return can::IoResult::kNoBuffer;
+    }
+    --free_;
+    return inner_.send(f);
+  }
+  can::IoResult receive(can::Frame& f, std::int64_t& stamp) noexcept override { return inner_.receive(f, stamp); }
+  bool set_filter(const can::ReceiveFilter& filter) noexcept override { return inner_.set_filter(filter); }
+  int last_errno() const noexcept override { return inner_.last_errno(); }
+  std::uint32_t kernel_drops() const noexcept override { return inner_.kernel_drops(); }
+  const char* name() const noexcept override { return "limited"; }
+
+ private:
+  can::FrameTransport& inner_;
+  int free_;
+  int refusals_ = 0;
+};
+}  // namespace
+
+TEST(SocketpairBus, NoBufferSendsAreRetriedWithinTheCycleInOrder) {
+  can::SeqpacketFrameSocket host, drive;
+  ASSERT_TRUE(can::SeqpacketFrameSocket::make_pair(host, "h", drive, "d"));
+  QueueLimitedTransport limited(host, 10);  // the kernel's default txqueuelen for CAN devices
+  can::MitCodecConfig cc;
+  cc.joints = 25;
+  for (int j = 0; j < 25; ++j) cc.joint[j].address = {0, static_cast<std::uint8_t>(j + 1), 0};
+  can::MitCodec codec;
+  ASSERT_EQ(codec.configure(cc), nullptr);
+  can::SocketCanBus bus;
+  can::FrameTransport* t[1] = {&limited};
+  ASSERT_EQ(bus.init(can::SocketCanBusConfig{}, codec, t), nullptr);
+  JointCommand cmd;
+  cmd.joints = 25;
+  JointState state;
+  EXPECT_EQ(bus.write(cmd), BusStatus::kOk);
+  EXPECT_EQ(bus.counters().frames_sent, 10U) << "the queue took 10 of the 25-frame burst";
+  EXPECT_EQ(bus.pending_frames(), 15);
+  bus.read(state, lsps::hal::monotonic_ns() + 20'000'000);  // no drives: waits, retrying the sends
+  EXPECT_EQ(bus.counters().frames_sent, 25U);
+  EXPECT_EQ(bus.counters().send_dropped, 0U);
+  EXPECT_GT(bus.counters().send_no_buffer, 0U);
+  EXPECT_GT(bus.counters().send_retries, 0U);
+  // The frames left in joint order (node ids 1..25).
+  can::Frame f;
+  std::int64_t stamp;
+  for (std::uint32_t node = 1; node <= 25; ++node) {
+    ASSERT_EQ(drive.receive(f, stamp), can::IoResult::kOk);
+    EXPECT_EQ(f.can_id, node);
+  }
+}
