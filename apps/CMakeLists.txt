@@ -36,6 +36,13 @@ else()
   target_include_directories(lsps_apps PUBLIC ${PROJECT_SOURCE_DIR}/hal/include)
 endif()
 
+# nao-stand needs sim/nao (Simbody); without it lsps still builds, with arm-ik only.
+if(TARGET lsps_sim_nao)
+  target_sources(lsps_apps PRIVATE src/nao_rig.cpp)
+  target_link_libraries(lsps_apps PUBLIC lsps_sim_nao)
+  target_compile_definitions(lsps_apps PUBLIC LSPS_APPS_HAVE_NAO=1)
+endif()
+
 add_executable(lsps src/main.cpp)
 target_link_libraries(lsps PRIVATE lsps_apps $<BUILD_INTERFACE:lsps_warnings>)
 install(TARGETS lsps RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -2,6 +2,9 @@
 
 #include "lsps/apps/rig.hpp"
 #include "lsps/learner/rt_bridge.hpp"
+#ifdef LSPS_APPS_HAVE_NAO
+#include "lsps/apps/nao_rig.hpp"
+#endif
 
 namespace lsps::apps {
 
@@ -52,6 +55,9 @@ TaskShape task_shape(const Settings& s) {
 
 TaskRig make_rig(const Settings& s) {
   if (s.run.task == "arm-ik") return make_arm_rig(s);
+#ifdef LSPS_APPS_HAVE_NAO
+  if (s.run.task == "nao-stand" && s.run.backend == "sim") return make_nao_sim_rig(s);
+#endif
   throw SettingsError("task " + s.run.task + " with backend " + s.run.backend +
                       " is not available in this build");
 }

@@ -1,0 +1,39 @@
+// The algorithms of Fig. 3/4 and every setting they run with, in one place (the experiment's
+// documented choices; see docs/results/README.md).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lsps/learner/learner.hpp"
+#include "lsps/learner/reward_weighted.hpp"
+#include "lsps/learner/weighting.hpp"
+
+namespace lsps::apps::experiments {
+
+enum class Algorithm { kPeppcerIsotropic, kPeppcerDiagonal, kPowerStatic, kPowerAdaptive, kCmaes, kSepCmaes };
+
+std::string to_string(Algorithm a);       // display name
+std::string short_name(Algorithm a);      // CSV column name
+bool parse_algorithm(const std::string& s, Algorithm& out);
+
+struct AlgorithmSettings {
+  int latent = 5;                    // n (PePPcEr)
+  double initial_sigma = 0.3;        // σ₀ of E's entries (all reward-weighted methods, = CMA-ES σ₀·... see below)
+  double power_static_sigma = 0.3;   // σ of static PoWER
+  double w_scale = 0.3;              // W_ij ~ N(0, w_scale²) at start (PePPcEr)
+  double cmaes_sigma0 = 0.3;         // CMA-ES σ₀ on vec(Θ)
+  double variance_floor = 1e-8;
+  double variance_ceiling = 1.0;
+  learner::ResidualMean residual_mean = learner::ResidualMean::kUpdated;  // W/σ² steps about M_new or M_old
+  learner::WeightingOptions weighting{};  // shared by PePPcEr and PoWER
+  int rollouts = 30;                 // per update; also CMA-ES λ
+};
+
+// A learner for `joints` × `features` parameters starting at M = 0; `seed` seeds W's initialisation.
+std::unique_ptr<learner::Learner> make_learner(Algorithm a, const AlgorithmSettings& s,
+                                               const Eigen::MatrixXd& features, int joints,
+                                               std::uint64_t seed);
+
+}  // namespace lsps::apps::experiments

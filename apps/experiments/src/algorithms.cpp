@@ -1,0 +1,83 @@
+#include "lsps/apps/experiments/algorithms.hpp"
+
+#include "lsps/learner/cmaes_learner.hpp"
+#include "lsps/learner/peppcer.hpp"
+#include "lsps/learner/power.hpp"
+
+namespace lsps::apps::experiments {
+
+std::string to_string(Algorithm a) {
+  switch (a) {
+    case Algorithm::kPeppcerIsotropic: return "PePPcEr (isotropic)";
+    case Algorithm::kPeppcerDiagonal: return "PePPcEr (diagonal)";
+    case Algorithm::kPowerStatic: return "PoWER (static sigma)";
+    case Algorithm::kPowerAdaptive: return "PoWER (adaptive diagonal)";
+    case Algorithm::kCmaes: return "CMA-ES";
+    case Algorithm::kSepCmaes: return "sep-CMA-ES";
+  }
+  return "?";
+}
+
+std::string short_name(Algorithm a) {
+  switch (a) {
+    case Algorithm::kPeppcerIsotropic: return "peppcer_iso";
+    case Algorithm::kPeppcerDiagonal: return "peppcer_diag";
+    case Algorithm::kPowerStatic: return "power_static";
+    case Algorithm::kPowerAdaptive: return "power_adaptive";
+    case Algorithm::kCmaes: return "cmaes";
+    case Algorithm::kSepCmaes: return "sep_cmaes";
+  }
+  return "?";
+}
+
+bool parse_algorithm(const std::string& s, Algorithm& out) {
+  for (Algorithm a : {Algorithm::kPeppcerIsotropic, Algorithm::kPeppcerDiagonal, Algorithm::kPowerStatic,
+                      Algorithm::kPowerAdaptive, Algorithm::kCmaes, Algorithm::kSepCmaes})
+    if (s == short_name(a)) {
+      out = a;
+      return true;
+    }
+  return false;
+}
+
+std::unique_ptr<learner::Learner> make_learner(Algorithm a, const AlgorithmSettings& s,
+                                               const Eigen::MatrixXd& features, int joints,
+                                               std::uint64_t seed) {
+  const Eigen::MatrixXd mean0 = Eigen::MatrixXd::Zero(joints, features.rows());
+  learner::RewardWeightedOptions common;
+  common.weighting = s.weighting;
+  common.residual_mean = s.residual_mean;
+  common.variance_floor = s.variance_floor;
+  common.variance_ceiling = s.variance_ceiling;
+  common.rollouts_per_update = s.rollouts;
+  const double var0 = s.initial_sigma * s.initial_sigma;
+  switch (a) {
+    case Algorithm::kPeppcerIsotropic:
+    case Algorithm::kPeppcerDiagonal: {
+      learner::PeppcerOptions o;
+      o.common = common;
+      o.noise = a == Algorithm::kPeppcerIsotropic ? learner::NoiseModel::kIsotropic : learner::NoiseModel::kDiagonal;
+      return std::make_unique<learner::Peppcer>(
+          features, learner::random_initial_policy(mean0, s.latent, var0, s.w_scale, seed), o);
+    }
+    case Algorithm::kPowerStatic:
+    case Algorithm::kPowerAdaptive: {
+      learner::PowerOptions o;
+      o.common = common;
+      o.adaptive_variance = a == Algorithm::kPowerAdaptive;
+      const double sigma = a == Algorithm::kPowerStatic ? s.power_static_sigma : s.initial_sigma;
+      return std::make_unique<learner::Power>(features, mean0, Eigen::VectorXd::Constant(joints, sigma * sigma), o);
+    }
+    case Algorithm::kCmaes:
+    case Algorithm::kSepCmaes: {
+      learner::CmaesOptions o;
+      o.sigma0 = s.cmaes_sigma0;
+      o.lambda = s.rollouts;
+      o.separable = a == Algorithm::kSepCmaes;
+      return std::make_unique<learner::CmaesLearner>(mean0, o);
+    }
+  }
+  return nullptr;
+}
+
+}  // namespace lsps::apps::experiments

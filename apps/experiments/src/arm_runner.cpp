@@ -1,0 +1,44 @@
+#include "lsps/apps/experiments/arm_runner.hpp"
+
+#include <stdexcept>
+
+namespace lsps::apps::experiments {
+
+double tracking_cost(const sim::CircleTracking& task, const Eigen::MatrixXd& features, const Eigen::MatrixXd& theta) {
+  const Eigen::MatrixXd angles = theta * features;
+  Eigen::VectorXd d(task.steps());
+  task.distances(angles, d);
+  return d.sum();
+}
+
+std::vector<double> run_arm_learning(learner::Learner& learner, const sim::CircleTracking& task,
+                                     const Eigen::MatrixXd& features, rt::Rng& rng, int iterations) {
+  std::vector<double> curve;
+  curve.reserve(static_cast<std::size_t>(iterations) + 1);
+  curve.push_back(tracking_cost(task, features, learner.mean_theta()));
+  const int rollouts = learner.rollouts_per_update();
+  learner::RolloutBatch batch(static_cast<std::size_t>(rollouts));
+  learner::EpisodeParams episode;
+  Eigen::VectorXd distances(task.steps());
+  for (int it = 0; it < iterations; ++it) {
+    for (learner::Rollout& r : batch) {
+      if (learner::Result p = learner.propose(rng, episode); !p)
+        throw std::runtime_error(learner.name() + " propose: " + p.error);
+      r.theta = episode.theta;
+      r.latent_z = episode.latent_z;
+      r.noise_e = episode.noise_e;
+      r.episode_id = episode.episode_id;
+      r.policy_version = episode.policy_version;
+      const Eigen::MatrixXd angles = r.theta * features;  // a_t = Θ φ_t
+      task.distances(angles, distances);
+      r.rewards = distances.unaryExpr(&sim::CircleTracking::reward);
+      r.terminal_reward = 0.0;
+    }
+    if (learner::Result u = learner.update(batch); !u)
+      throw std::runtime_error(learner.name() + " update " + std::to_string(it) + ": " + u.error);
+    curve.push_back(tracking_cost(task, features, learner.mean_theta()));
+  }
+  return curve;
+}
+
+}  // namespace lsps::apps::experiments

@@ -1,0 +1,37 @@
+// The settings the committed Fig. 3/4 results were produced with (docs/results/README.md explains each).
+#include "lsps/apps/experiments/figures.hpp"
+
+namespace lsps::apps::experiments {
+
+ArmConfig default_fig3_config() {
+  ArmConfig c;
+  c.links = 20;
+  c.steps = 50;
+  c.features = 19;
+  c.feature_width = 0.0;  // centre spacing
+  c.iterations = 500;
+  c.seeds = 10;
+  c.threads = 2;
+  AlgorithmSettings& s = c.algorithm;
+  s.latent = 5;
+  s.rollouts = 30;
+  s.initial_sigma = 0.3;
+  s.power_static_sigma = 0.3;
+  s.w_scale = 0.3;
+  s.cmaes_sigma0 = 0.3;
+  s.variance_floor = 1e-8;
+  s.variance_ceiling = 1.0;
+  s.weighting.mode = learner::WeightMode::kRewardToGo;
+  s.weighting.transform = learner::RewardTransform::kExponential;
+  s.weighting.beta = 10.0;
+  s.weighting.importance_best_k = 0;
+  return c;
+}
+
+ArmConfig default_fig4_config() {
+  ArmConfig c = default_fig3_config();
+  c.links = 12;
+  return c;
+}
+
+}  // namespace lsps::apps::experiments

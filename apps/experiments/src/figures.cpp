@@ -1,0 +1,171 @@
+#include "lsps/apps/experiments/figures.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "lsps/apps/experiments/arm_runner.hpp"
+#include "lsps/learner/rt_bridge.hpp"
+#include "lsps/rt/features.hpp"
+#include "plot.hpp"
+
+namespace lsps::apps::experiments {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+Eigen::MatrixXd make_features(const ArmConfig& c) {
+  rt::FeatureSettings fs;
+  fs.features = c.features;
+  fs.steps = c.steps;
+  fs.width = c.feature_width;
+  rt::FeatureTable<learner::Cap> table;
+  if (const rt::Status st = table.init(fs); !rt::ok(st))
+    throw std::invalid_argument(std::string("features: ") + rt::to_string(st));
+  return learner::feature_matrix(table);
+}
+
+void summarise(Curve& c) {
+  const std::size_t n = c.runs.front().size();
+  const double k = static_cast<double>(c.runs.size());
+  c.mean.assign(n, 0.0);
+  c.stddev.assign(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    double sum = 0.0, sq = 0.0;
+    for (const auto& r : c.runs) sum += r[i];
+    const double m = sum / k;
+    for (const auto& r : c.runs) sq += (r[i] - m) * (r[i] - m);
+    c.mean[i] = m;
+    c.stddev[i] = c.runs.size() > 1 ? std::sqrt(sq / (k - 1.0)) : 0.0;  // sample std over seeds
+  }
+}
+
+std::vector<int> table_iterations(int last) {
+  std::vector<int> out;
+  for (int it : {0, 50, 100, 200, 500})
+    if (it <= last) out.push_back(it);
+  if (out.back() != last) out.push_back(last);
+  return out;
+}
+
+std::uint64_t run_seed(const ArmConfig& c, int seed_index) { return c.first_seed + static_cast<std::uint64_t>(seed_index); }
+
+std::vector<double> one_run(const ArmConfig& c, Algorithm a, const AlgorithmSettings& s, const Eigen::MatrixXd& features,
+                            int seed_index) {
+  const sim::CircleTracking task{sim::PlanarArm(c.links), sim::CircleSettings{0.4, 0.3, 0.2, c.steps}};
+  const std::uint64_t seed = run_seed(c, seed_index);
+  // The same episode-noise stream seed and W seed per seed index for every algorithm.
+  auto learner = make_learner(a, s, features, c.links, 0x9e3779b97f4a7c15ULL ^ seed);
+  rt::Rng rng(seed);
+  return run_arm_learning(*learner, task, features, rng, c.iterations);
+}
+
+}  // namespace
+
+Fig3Result run_fig3(const ArmConfig& c, const std::vector<Algorithm>& algorithms, const std::string& out_dir) {
+  if (c.seeds < 1 || c.iterations < 1) throw std::invalid_argument("fig3: need seeds >= 1 and iterations >= 1");
+  std::filesystem::create_directories(out_dir);
+  const Eigen::MatrixXd features = make_features(c);
+  const auto start = Clock::now();
+  Fig3Result res;
+  res.curves.resize(algorithms.size());
+  for (std::size_t a = 0; a < algorithms.size(); ++a) {
+    res.curves[a].name = to_string(algorithms[a]);
+    res.curves[a].runs.resize(static_cast<std::size_t>(c.seeds));
+  }
+  const int jobs = static_cast<int>(algorithms.size()) * c.seeds;
+  parallel_for(jobs, c.threads, [&](int job) {
+    const std::size_t a = static_cast<std::size_t>(job / c.seeds);
+    const int seed = job % c.seeds;
+    res.curves[a].runs[static_cast<std::size_t>(seed)] = one_run(c, algorithms[a], c.algorithm, features, seed);
+  });
+  res.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  for (Curve& cv : res.curves) summarise(cv);
+
+  std::vector<std::string> cols;
+  for (Algorithm a : algorithms) cols.push_back(short_name(a));
+  write_curves_csv(out_dir + "/fig3_curves.csv", res.curves, cols);
+  {
+    std::ofstream t(out_dir + "/fig3_table.csv");
+    t << "algorithm,iteration,mean_sum_distance_m,std_sum_distance_m\n";
+    for (std::size_t a = 0; a < algorithms.size(); ++a)
+      for (int it : table_iterations(c.iterations)) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "%s,%d,%.4f,%.4f\n", cols[a].c_str(), it, res.curves[a].mean[static_cast<std::size_t>(it)],
+                      res.curves[a].stddev[static_cast<std::size_t>(it)]);
+        t << buf;
+      }
+  }
+  std::string script = "set terminal pngcairo size 900,600 font ',11'\nset output '" + out_dir +
+                       "/fig3.png'\nset datafile separator ','\nset logscale y\nset grid\n"
+                       "set xlabel 'iteration'\nset ylabel 'sum of distances to the target [m]'\n"
+                       "set title 'Fig. 3: " + std::to_string(c.links) + "-link arm, " + std::to_string(c.algorithm.rollouts) +
+                       " rollouts/iteration, mean +- std over " + std::to_string(c.seeds) + " seeds'\n"
+                       "set key top right\nset style fill transparent solid 0.2 noborder\nplot ";
+  const char* colours[] = {"#d62728", "#ff7f0e", "#1f77b4", "#17becf", "#2ca02c", "#9467bd"};
+  for (std::size_t a = 0; a < algorithms.size(); ++a) {
+    const int m = static_cast<int>(2 + 2 * a), s = m + 1;
+    const std::string col = colours[a % 6];
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "'%s/fig3_curves.csv' skip 1 using 1:(column(%d)-column(%d)>1e-3?column(%d)-column(%d):1e-3):(column(%d)+column(%d)) "
+                  "with filledcurves lc rgb '%s' notitle, '' skip 1 using 1:%d with lines lw 2 lc rgb '%s' title '%s'%s",
+                  out_dir.c_str(), m, s, m, s, m, s, col.c_str(), m, col.c_str(), res.curves[a].name.c_str(),
+                  a + 1 < algorithms.size() ? ", \\\n  " : "\n");
+    script += buf;
+  }
+  if (!run_gnuplot(out_dir + "/fig3.gp", script)) std::fprintf(stderr, "warning: gnuplot failed for fig3\n");
+  return res;
+}
+
+Fig4Result run_fig4(const ArmConfig& c, Algorithm variant, int max_latent, int window, const std::string& out_dir) {
+  if (c.seeds < 1 || c.iterations < window || max_latent < 1)
+    throw std::invalid_argument("fig4: need seeds >= 1, iterations >= window, max_latent >= 1");
+  std::filesystem::create_directories(out_dir);
+  const Eigen::MatrixXd features = make_features(c);
+  const auto start = Clock::now();
+  std::vector<std::vector<double>> averaged(static_cast<std::size_t>(max_latent),
+                                            std::vector<double>(static_cast<std::size_t>(c.seeds)));
+  const int jobs = max_latent * c.seeds;
+  parallel_for(jobs, c.threads, [&](int job) {
+    const int n = 1 + job / c.seeds, seed = job % c.seeds;
+    AlgorithmSettings s = c.algorithm;
+    s.latent = n;
+    const std::vector<double> curve = one_run(c, variant, s, features, seed);
+    double sum = 0.0;
+    for (int i = c.iterations - window; i <= c.iterations; ++i) sum += curve[static_cast<std::size_t>(i)];
+    averaged[static_cast<std::size_t>(n - 1)][static_cast<std::size_t>(seed)] = sum / (window + 1);
+  });
+  Fig4Result res;
+  res.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  std::ofstream f(out_dir + "/fig4.csv");
+  f << "latent_dims,mean_sum_distance_m,std_sum_distance_m\n";
+  for (int n = 1; n <= max_latent; ++n) {
+    const auto& v = averaged[static_cast<std::size_t>(n - 1)];
+    double m = 0.0, sq = 0.0;
+    for (double x : v) m += x;
+    m /= static_cast<double>(v.size());
+    for (double x : v) sq += (x - m) * (x - m);
+    const double sd = v.size() > 1 ? std::sqrt(sq / static_cast<double>(v.size() - 1)) : 0.0;
+    res.points.push_back({n, m, sd});
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%d,%.4f,%.4f\n", n, m, sd);
+    f << buf;
+  }
+  f.close();
+  const std::string script = "set terminal pngcairo size 800,500 font ',11'\nset output '" + out_dir +
+                             "/fig4.png'\nset datafile separator ','\nset grid\nset xrange [0.5:" +
+                             std::to_string(max_latent) + ".5]\nset xtics 1\n"
+                             "set xlabel 'latent dimensions n'\nset ylabel 'sum of distances [m], iterations " +
+                             std::to_string(c.iterations - window) + "-" + std::to_string(c.iterations) +
+                             "'\nset title 'Fig. 4: " + std::to_string(c.links) + "-link arm, " + to_string(variant) +
+                             ", mean +- std over " + std::to_string(c.seeds) + " seeds'\n"
+                             "plot '" + out_dir + "/fig4.csv' skip 1 using 1:2:3 with yerrorlines lw 2 pt 7 notitle\n";
+  if (!run_gnuplot(out_dir + "/fig4.gp", script)) std::fprintf(stderr, "warning: gnuplot failed for fig4\n");
+  return res;
+}
+
+}  // namespace lsps::apps::experiments

@@ -1,0 +1,274 @@
+// Task nao-stand on backend sim: the Simbody NAO (sim::NaoPlant) in its own thread behind a
+// hal::JointBus that exchanges commands and replies with the RT thread through lock-free SPSC
+// mailboxes, in lockstep: each write() is one control period of the plant, the next read() returns
+// its reply (or times out). Simbody allocates on every step, which is why it never runs on the RT
+// thread. The reward is sim::OneLegStandReward on the plant's sensors at the episode's end.
+//
+// This is a thin adapter inside apps/ until sim provides sim::PlantBus (then this file switches to
+// it); the RT side is the same either way: a JointBus.
+#include <sys/prctl.h>
+#include <time.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <thread>
+
+#include "lsps/apps/nao_rig.hpp"
+#include "lsps/hal/clock.hpp"
+#include "lsps/rt/spsc_queue.hpp"
+#include "lsps/sim/nao_plant.hpp"
+#include "lsps/sim/one_leg_stand.hpp"
+
+namespace lsps::apps {
+namespace {
+
+void short_pause() noexcept {
+  timespec ts{0, 2'000};
+  ::nanosleep(&ts, nullptr);
+}
+
+struct PlantCommand {
+  hal::JointCommand command{};
+  bool reset = false;  // back to the saved StandInit state instead of stepping
+};
+struct PlantReply {
+  hal::JointState state{};
+  sim::NaoSensors sensors{};
+};
+
+// The plant's thread: owns the NaoPlant (one Simbody System per thread), answers every command.
+class PlantThread {
+ public:
+  explicit PlantThread(const sim::NaoPlantConfig& config) {
+    thread_ = std::thread([this, config] { run(config); });
+    while (!ready_.load(std::memory_order_acquire)) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    if (error_) {
+      thread_.join();
+      std::rethrow_exception(error_);
+    }
+  }
+  ~PlantThread() {
+    stop_.store(true, std::memory_order_release);
+    if (thread_.joinable()) thread_.join();
+  }
+  PlantThread(const PlantThread&) = delete;
+  PlantThread& operator=(const PlantThread&) = delete;
+
+  rt::SpscQueue<PlantCommand, 4> commands;
+  rt::SpscQueue<PlantReply, 4> replies;
+  // Constant after construction (read by the rig set-up).
+  std::array<double, sim::kNaoJoints> lower{}, upper{}, max_velocity{};
+  sim::NaoGains gains{};
+  double standinit_head_m = 0.0;
+  std::uint64_t steps = 0, resets = 0;
+  std::atomic<std::uint64_t> failures{0};  // plant steps that threw (state reset)
+
+ private:
+  void run(const sim::NaoPlantConfig& config) {
+    ::prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);  // µs-scale polling sleeps, not 50 µs
+    std::unique_ptr<sim::NaoPlant> plant;
+    try {
+      plant = std::make_unique<sim::NaoPlant>(config);
+      lower = plant->lower_limits_rad();
+      upper = plant->upper_limits_rad();
+      max_velocity = plant->max_velocity_rad_s();
+      gains = plant->config().gains;
+      standinit_head_m = plant->sensors().head_height_m;
+      publish(*plant);
+    } catch (...) {
+      error_ = std::current_exception();
+      ready_.store(true, std::memory_order_release);
+      return;
+    }
+    ready_.store(true, std::memory_order_release);
+    while (!stop_.load(std::memory_order_acquire)) {
+      PlantCommand* c = commands.try_peek();
+      if (c == nullptr) {
+        short_pause();
+        continue;
+      }
+      bool failed = false;
+      try {
+        if (c->reset) {
+          plant->reset();
+          ++resets;
+        } else {
+          plant->step(c->command);
+          ++steps;
+        }
+      } catch (const std::exception&) {
+        // The integrator gave up (a violent motion drove the state to NaN): the plant goes back
+        // to StandInit and this reply reports every joint faulted, so the executor aborts the
+        // episode (counted, rejected by the learner) and continues.
+        failures.fetch_add(1, std::memory_order_relaxed);
+        plant->reset();
+        failed = true;
+      }
+      commands.release();
+      publish(*plant, failed);
+    }
+  }
+  void publish(const sim::NaoPlant& plant, bool failed = false) {
+    PlantReply* r = nullptr;
+    while ((r = replies.try_claim()) == nullptr && !stop_.load(std::memory_order_acquire)) short_pause();
+    if (r == nullptr) return;
+    plant.read(r->state);
+    r->state.stamp_ns = hal::monotonic_ns();
+    r->sensors = plant.sensors();
+    if (failed)
+      for (int j = 0; j < r->state.joints; ++j) r->state.status[static_cast<std::size_t>(j)] = hal::JointStatus::kFault;
+    replies.publish();
+  }
+
+  std::thread thread_;
+  std::atomic<bool> ready_{false}, stop_{false};
+  std::exception_ptr error_;
+};
+
+class NaoPlantBus final : public hal::JointBus {
+ public:
+  explicit NaoPlantBus(PlantThread& plant) : plant_(plant) {}
+  int joints() const noexcept override { return sim::kNaoJoints; }
+
+  hal::BusStatus write(const hal::JointCommand& cmd) noexcept override {
+    PlantCommand* slot = plant_.commands.try_claim();
+    if (slot == nullptr) return hal::BusStatus::kError;  // the plant fell behind
+    slot->command = cmd;
+    slot->reset = reset_pending_;
+    reset_pending_ = false;
+    plant_.commands.publish();
+    ++outstanding_;
+    return hal::BusStatus::kOk;
+  }
+
+  hal::BusStatus read(hal::JointState& state, std::int64_t deadline_ns) noexcept override {
+    for (;;) {
+      if (PlantReply* r = plant_.replies.try_peek()) {
+        latest_ = *r;
+        plant_.replies.release();
+        if (outstanding_ > 0) --outstanding_;
+        if (outstanding_ == 0) break;  // the reply to the newest command
+        continue;
+      }
+      if (outstanding_ == 0 && have_state_) break;  // nothing asked since the last reply
+      if (hal::monotonic_ns() > deadline_ns) {
+        state = latest_.state;
+        for (int j = 0; j < sim::kNaoJoints; ++j) state.status[static_cast<std::size_t>(j)] = hal::JointStatus::kStale;
+        return hal::BusStatus::kTimeout;
+      }
+      short_pause();
+    }
+    have_state_ = true;
+    state = latest_.state;
+    return state.any_fault() ? hal::BusStatus::kPartial : hal::BusStatus::kOk;
+  }
+
+  void request_reset() noexcept { reset_pending_ = true; }
+  const sim::NaoSensors& sensors() const noexcept { return latest_.sensors; }
+
+ private:
+  PlantThread& plant_;
+  PlantReply latest_{};
+  int outstanding_ = 0;
+  bool have_state_ = false;
+  bool reset_pending_ = false;
+};
+
+class NaoStandTask final : public RtTask {
+ public:
+  NaoStandTask(NaoPlantBus& bus, const sim::OneLegStandReward& reward, const sim::NaoGains& gains,
+               double standinit_head_m)
+      : bus_(bus), reward_(reward), gains_(gains), standinit_head_m_(standinit_head_m) {}
+
+  double step_reward(int t, const JointVector&, const JointVector&) noexcept override {
+    const double head = bus_.sensors().head_height_m;
+    min_head_m_ = t == 0 ? head : std::min(min_head_m_, head);
+    return 0.0;  // episodic task: everything is in the terminal reward (paper eq. 25)
+  }
+  double terminal_reward(const JointVector&) noexcept override {
+    const sim::NaoSensors& s = bus_.sensors();
+    last_ = s;
+    min_head_m_ = std::min(min_head_m_, s.head_height_m);
+    return reward_(s);
+  }
+  int episode_metrics(double* out, int capacity) noexcept override {
+    if (capacity < 7) return 0;
+    const double head = last_.head_height_m;
+    const double right_min = last_.right_foot_height_m;
+    out[0] = head;
+    out[1] = sim::right_foot_clearance_m(last_);
+    out[2] = sim::left_foot_clearance_m(last_);
+    out[3] = right_min;
+    out[4] = min_head_m_;
+    out[5] = head / standinit_head_m_;
+    out[6] = (right_min >= 0.05 && head >= 0.95 * standinit_head_m_) ? 1.0 : 0.0;
+    return 7;
+  }
+  void fill_command(const JointVector& q_cmd_rad, hal::JointCommand& cmd) noexcept override {
+    cmd.joints = sim::kNaoJoints;
+    for (int j = 0; j < sim::kNaoJoints; ++j) {
+      const auto k = static_cast<std::size_t>(j);
+      cmd.position_rad[k] = q_cmd_rad(j);
+      cmd.velocity_rad_s[k] = 0.0;
+      cmd.kp_Nm_per_rad[k] = gains_.kp_Nm_per_rad[k];
+      cmd.kd_Nm_s_per_rad[k] = gains_.kd_Nm_s_per_rad[k];
+      cmd.torque_ff_Nm[k] = 0.0;
+    }
+  }
+  void episode_finished() noexcept override { bus_.request_reset(); }
+
+ private:
+  NaoPlantBus& bus_;
+  sim::OneLegStandReward reward_;
+  sim::NaoGains gains_;
+  double standinit_head_m_;
+  double min_head_m_ = 0.0;
+  sim::NaoSensors last_{};
+};
+
+}  // namespace
+
+sim::OneLegStandReward nao_reward(const Settings& s) {
+  sim::OneLegStandReward r;
+  if (s.nao.alpha > 0.0) r.alpha_per_m = s.nao.alpha;
+  if (s.nao.beta > 0.0) r.beta_per_m = s.nao.beta;
+  if (s.nao.gamma > 0.0) r.gamma_per_m = s.nao.gamma;
+  return r;
+}
+
+TaskRig make_nao_sim_rig(const Settings& s) {
+  TaskRig rig;
+  sim::NaoPlantConfig pc;
+  pc.control_period_s = 1.0 / s.rt.control_rate_hz;
+  auto plant = std::make_shared<PlantThread>(pc);
+  rig.model = base_executor_model(s);
+  rig.model->action_mode = rt::ActionMode::kIncrement;  // the change of the joint angles (the paper)
+  rig.model->reset_mode = rt::ResetMode::kJumpToStart;  // the plant resets itself between episodes
+  for (int j = 0; j < sim::kNaoJoints; ++j) {
+    const auto k = static_cast<std::size_t>(j);
+    rig.model->position_min_rad(j) = plant->lower[k];
+    rig.model->position_max_rad(j) = plant->upper[k];
+    rig.model->velocity_max_rad_s(j) = plant->max_velocity[k];
+    rig.model->start_posture_rad(j) = sim::kStandInit[k];
+  }
+  if (const rt::Status st = rig.model->validate(); !rt::ok(st))
+    throw std::runtime_error(std::string("NAO executor model: ") + rt::to_string(st));
+  rig.shape = task_shape(s);
+  auto bus = std::make_unique<NaoPlantBus>(*plant);
+  rig.task = std::make_unique<NaoStandTask>(*bus, nao_reward(s), plant->gains, plant->standinit_head_m);
+  rig.bus = std::move(bus);
+  rig.metric_names = nao_metric_names();
+  rig.primary_metric = "right_foot_min_m";
+  rig.lockstep = true;
+  rig.keepalive = plant;
+  return rig;
+}
+
+std::vector<std::string> nao_metric_names() {
+  return {"head_height_m", "right_foot_m", "left_foot_m", "right_foot_min_m", "min_head_height_m",
+          "head_fraction", "success"};
+}
+
+}  // namespace lsps::apps
