@@ -20,15 +20,18 @@ std::string Peppcer::name() const {
 }
 
 Result Peppcer::step(const WeightedActions& data, const LatentPolicy& current, LatentPolicy& next) {
+  Eigen::MatrixXd new_mean;
+  // Eq. 19 first (exact for any W, Ψ), then the E-step and eqs. 21/23 about the chosen mean.
+  if (Result r = update_mean(data, current.mean, common_options().ridge_relative, new_mean); !r) return r;
   LatentPolicy work = current;
-  // Eq. 19 first (exact for any W, Ψ), then the E-step and eqs. 21/23 at the new mean.
-  if (Result r = update_mean(data, current.mean, common_options().ridge_relative, work.mean); !r) return r;
+  if (common_options().residual_mean == ResidualMean::kUpdated) work.mean = new_mean;
   for (int i = 0; i < options_.em_iterations; ++i) {
     LatentPolicy out;
     if (Result r = update_projection_and_variance(data, options_.noise, work, out); !r) return r;
     limit_variance(out.variance);
     work = std::move(out);
   }
+  work.mean = std::move(new_mean);
   next = std::move(work);
   return Result::success();
 }

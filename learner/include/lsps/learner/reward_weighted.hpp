@@ -14,7 +14,14 @@
 
 namespace lsps::learner {
 
+// Which mean the residuals a − Mφ of the W and variance steps are taken about (see em_steps.hpp).
+enum class ResidualMean {
+  kUpdated,   // M_new: the ECM order; the weighted likelihood provably never decreases
+  kSampling,  // M_old, the mean the samples were drawn around (θ_old in eq. 15; PoWER's ε)
+};
+
 struct RewardWeightedOptions {
+  ResidualMean residual_mean = ResidualMean::kUpdated;
   WeightingOptions weighting;
   double variance_floor = 1e-12;  // σ_j² never below (against collapse of exploration)
   double variance_ceiling = std::numeric_limits<double>::infinity();  // nor above (blow-up)

@@ -1,0 +1,117 @@
+// CMA-ES reaches f < 1e-8 on the 10-D sphere, ellipsoid (cond. 1e6) and Rosenbrock within the
+// evaluation counts of the literature for default λ = 10: Hansen & Ostermeier 2001 (Evol. Comput.
+// 9(2)) report ≈1.1e3–1.3e3 (sphere), ≈5e3–6e3 (ellipsoid), ≈6e3 (Rosenbrock) at n = 10; Debian's
+// python3-cmaes needs 1282 / 4101 / 5163 (median of 11 seeds, bench/learner/cmaes_reference.py).
+// Bounds here: median of 7 seeds ≤ 1.5 × the python3-cmaes median.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <functional>
+#include <vector>
+
+#include "functions.hpp"
+#include "lsps/learner/cmaes.hpp"
+
+namespace lsps::learner {
+namespace {
+
+using Fn = std::function<double(const Eigen::VectorXd&)>;
+
+// Evaluations until f < 1e-8 (counting every candidate), or -1 after max_evals.
+long evals_to_target(const Fn& f, double x0, bool separable, std::uint64_t seed, long max_evals = 60000) {
+  CmaesOptions o;
+  o.sigma0 = 0.5;
+  o.separable = separable;
+  Cmaes es(Eigen::VectorXd::Constant(10, x0), o);
+  rt::Rng rng(seed);
+  long evals = 0;
+  while (evals < max_evals) {
+    const Eigen::MatrixXd x = es.ask(rng);
+    Eigen::VectorXd fx(x.cols());
+    for (Eigen::Index k = 0; k < x.cols(); ++k) {
+      fx(k) = f(x.col(k));
+      ++evals;
+      if (fx(k) < 1e-8) return evals;
+    }
+    const Result r = es.tell(x, fx);
+    EXPECT_TRUE(r.ok) << r.error;
+    if (!r.ok) return -1;
+  }
+  return -1;
+}
+
+long median_evals(const Fn& f, double x0, bool separable, int seeds, int* failures) {
+  std::vector<long> v;
+  *failures = 0;
+  for (int s = 0; s < seeds; ++s) {
+    const long e = evals_to_target(f, x0, separable, 1000 + static_cast<std::uint64_t>(s));
+    if (e < 0) ++*failures; else v.push_back(e);
+  }
+  if (v.empty()) return -1;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+TEST(Cmaes, DefaultPopulationAndWeights) {
+  CmaesOptions o;
+  o.sigma0 = 1.0;
+  Cmaes es(Eigen::VectorXd::Zero(10), o);
+  EXPECT_EQ(es.lambda(), 10);  // 4 + ⌊3 ln 10⌋
+  EXPECT_EQ(es.mu(), 5);
+  EXPECT_THROW(Cmaes(Eigen::VectorXd::Zero(3), CmaesOptions{}), std::invalid_argument);  // σ₀ required
+}
+
+TEST(Cmaes, Sphere10D) {
+  int fail = 0;
+  const long m = median_evals(test::sphere, 0.5, false, 7, &fail);
+  EXPECT_EQ(fail, 0);
+  EXPECT_GT(m, 0);
+  EXPECT_LE(m, 1.5 * 1282);
+  RecordProperty("median_evals", static_cast<int>(m));
+}
+
+TEST(Cmaes, Ellipsoid10D) {
+  int fail = 0;
+  const long m = median_evals(test::ellipsoid, 0.5, false, 7, &fail);
+  EXPECT_EQ(fail, 0);
+  EXPECT_GT(m, 0);
+  EXPECT_LE(m, 1.5 * 4101);
+  RecordProperty("median_evals", static_cast<int>(m));
+}
+
+TEST(Cmaes, Rosenbrock10D) {
+  int fail = 0;
+  const long m = median_evals(test::rosenbrock, 0.0, false, 7, &fail);
+  EXPECT_LE(fail, 1);  // CMA-ES occasionally ends in Rosenbrock's local minimum
+  EXPECT_GT(m, 0);
+  EXPECT_LE(m, 1.5 * 5163);
+  RecordProperty("median_evals", static_cast<int>(m));
+}
+
+TEST(Cmaes, SeparableOnSeparableFunctions) {
+  int fail = 0;
+  const long s = median_evals(test::sphere, 0.5, true, 5, &fail);
+  EXPECT_EQ(fail, 0);
+  EXPECT_LE(s, 1.5 * 1079);  // python3-cmaes SepCMA medians: sphere 1079, ellipsoid 2515
+  const long e = median_evals(test::ellipsoid, 0.5, true, 5, &fail);
+  EXPECT_EQ(fail, 0);
+  EXPECT_LE(e, 1.5 * 2515);
+}
+
+TEST(Cmaes, BadTellKeepsState) {
+  CmaesOptions o;
+  o.sigma0 = 0.3;
+  Cmaes es(Eigen::VectorXd::Ones(4), o);
+  rt::Rng rng(1);
+  const Eigen::MatrixXd x = es.ask(rng);
+  Eigen::VectorXd f = Eigen::VectorXd::Ones(x.cols());
+  f(2) = std::nan("");
+  EXPECT_FALSE(es.tell(x, f).ok);
+  EXPECT_FALSE(es.tell(x.leftCols(2), f.head(2)).ok);
+  EXPECT_EQ(es.generation(), 0u);
+  EXPECT_DOUBLE_EQ(es.sigma(), 0.3);
+  EXPECT_EQ(es.mean(), Eigen::VectorXd::Ones(4));
+}
+
+}  // namespace
+}  // namespace lsps::learner

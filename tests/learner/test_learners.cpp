@@ -1,0 +1,303 @@
+// The Learner implementations: bad input leaves the policy untouched, sampling is rt's, PoWER is
+// PePPcEr with W → 0, PPCA initialisation recovers a known model, and the learners learn.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lsps/learner/cmaes_learner.hpp"
+#include "lsps/learner/peppcer.hpp"
+#include "lsps/learner/power.hpp"
+#include "lsps/learner/ppca.hpp"
+#include "lsps/learner/rt_bridge.hpp"
+#include "lsps/rt/sampling.hpp"
+#include "reference.hpp"
+
+namespace lsps::learner {
+namespace {
+
+using test::random_matrix;
+
+Eigen::MatrixXd features(int p, int t) {
+  rt::FeatureSettings fs;
+  fs.features = p;
+  fs.steps = t;
+  rt::FeatureTable<Cap> table;
+  EXPECT_TRUE(rt::ok(table.init(fs)));
+  return feature_matrix(table);
+}
+
+// A toy task: reward exp(−‖a_t − target_t‖²) per step; Θ* = target gives the maximum.
+struct Toy {
+  Eigen::MatrixXd phi, target_theta;
+  Rollout run(const EpisodeParams& ep) const {
+    Rollout r;
+    r.theta = ep.theta;
+    r.latent_z = ep.latent_z;
+    r.noise_e = ep.noise_e;
+    r.episode_id = ep.episode_id;
+    const Eigen::MatrixXd diff = (r.theta - target_theta) * phi;
+    r.rewards = (-diff.colwise().squaredNorm().array()).exp().matrix().transpose();
+    return r;
+  }
+  double error(const Eigen::MatrixXd& theta) const { return ((theta - target_theta) * phi).norm(); }
+};
+
+RolloutBatch batch_of(Learner& l, const Toy& toy, rt::Rng& rng, int n) {
+  RolloutBatch b;
+  EpisodeParams ep;
+  for (int i = 0; i < n; ++i) {
+    EXPECT_TRUE(l.propose(rng, ep).ok);
+    b.push_back(toy.run(ep));
+  }
+  return b;
+}
+
+PeppcerOptions peppcer_options() {
+  PeppcerOptions o;
+  o.common.weighting.transform = RewardTransform::kExponential;
+  o.common.rollouts_per_update = 20;
+  return o;
+}
+
+TEST(Learners, ProposeUsesRtSampleEpisode) {
+  const Eigen::MatrixXd phi = features(5, 10);
+  rt::Rng init(3);
+  Peppcer l(phi, random_initial_policy(random_matrix(init, 4, 5), 2, 0.04, 0.3, 9), peppcer_options());
+  rt::PolicyParams<Cap> rp;
+  ASSERT_TRUE(rt::ok(rp.resize({4, 5, 2})));
+  rp.mean = l.policy().mean;
+  rp.projection = l.policy().projection;
+  rp.variance = l.policy().variance;
+  rt::Rng a(77), b(77);
+  EpisodeParams from_learner, from_rt;
+  ASSERT_TRUE(l.propose(a, from_learner).ok);
+  ASSERT_TRUE(rt::ok(rt::sample_episode(rp, b, 1, from_rt)));
+  EXPECT_EQ(from_learner.theta, from_rt.theta);
+  EXPECT_EQ(from_learner.latent_z, from_rt.latent_z);
+}
+
+TEST(Learners, BadInputLeavesPolicyUntouched) {
+  const Eigen::MatrixXd phi = features(4, 8);
+  rt::Rng rng(5);
+  const Toy toy{phi, random_matrix(rng, 3, 4)};
+  Peppcer l(phi, random_initial_policy(Eigen::MatrixXd::Zero(3, 4), 2, 0.1, 0.3, 1), peppcer_options());
+  const LatentPolicy before = l.policy();
+  const RolloutBatch good = batch_of(l, toy, rng, 6);
+  auto expect_rejected = [&](RolloutBatch b, const char* what) {
+    const Result r = l.update(b);
+    EXPECT_FALSE(r.ok) << what;
+    EXPECT_FALSE(r.error.empty()) << what;
+    EXPECT_EQ(l.policy().mean, before.mean) << what;
+    EXPECT_EQ(l.policy().projection, before.projection) << what;
+    EXPECT_EQ(l.policy().variance, before.variance) << what;
+    EXPECT_EQ(l.version(), 0u) << what;
+  };
+  RolloutBatch b = good;
+  b[2].rewards(3) = std::nan("");
+  expect_rejected(b, "NaN reward");
+  b = good;
+  b[1].rewards(0) = std::numeric_limits<double>::infinity();
+  expect_rejected(b, "Inf reward");
+  b = good;
+  b[0].theta(0, 0) = std::nan("");
+  expect_rejected(b, "NaN theta");
+  b = good;
+  b[0].rewards.resize(3);
+  expect_rejected(b, "wrong length");
+  expect_rejected({}, "empty batch");
+  b = good;
+  for (Rollout& r : b) r.aborted = true;
+  expect_rejected(b, "all aborted");
+  // Negative rewards are an error without a transform.
+  PeppcerOptions none = peppcer_options();
+  none.common.weighting.transform = RewardTransform::kNone;
+  Peppcer strict(phi, before, none);
+  b = good;
+  b[3].rewards(2) = -100.0;  // makes Q_0..Q_2 negative
+  const Result neg = strict.update(b);
+  EXPECT_FALSE(neg.ok);
+  EXPECT_EQ(strict.policy().mean, before.mean);
+  // One aborted rollout is dropped and counted; the rest is used.
+  b = good;
+  b[4].aborted = true;
+  const Result ok = l.update(b);
+  EXPECT_TRUE(ok.ok) << ok.error;
+  EXPECT_EQ(ok.rejected_rollouts, 1);
+  EXPECT_EQ(l.version(), 1u);
+}
+
+TEST(Learners, ZeroInitialProjectionIsRejected) {
+  const Eigen::MatrixXd phi = features(4, 8);
+  LatentPolicy p = random_initial_policy(Eigen::MatrixXd::Zero(3, 4), 2, 0.1, 0.0, 1);
+  EXPECT_THROW(Peppcer(phi, p, peppcer_options()), std::invalid_argument);
+}
+
+TEST(Learners, PowerAdaptiveEqualsPeppcerDiagonalAsWVanishes) {
+  const Eigen::MatrixXd phi = features(5, 12);
+  rt::Rng rng(8);
+  const Toy toy{phi, random_matrix(rng, 4, 5)};
+  PeppcerOptions po = peppcer_options();
+  PowerOptions wo;
+  wo.common = po.common;
+  wo.adaptive_variance = true;
+  Peppcer pe(phi, random_initial_policy(Eigen::MatrixXd::Zero(4, 5), 2, 0.05, 1e-9, 3), po);
+  Power pw(phi, Eigen::MatrixXd::Zero(4, 5), Eigen::VectorXd::Constant(4, 0.05), wo);
+  const RolloutBatch b = batch_of(pw, toy, rng, 20);
+  ASSERT_TRUE(pe.update(b).ok);
+  ASSERT_TRUE(pw.update(b).ok);
+  EXPECT_LT((pe.policy().mean - pw.policy().mean).norm(), 1e-12);  // the mean step is the same
+  EXPECT_LT((pe.policy().variance - pw.policy().variance).norm(), 1e-9 * pw.policy().variance.norm());
+  EXPECT_FALSE((pw.policy().variance.array() == 0.05).all());  // it adapted
+}
+
+TEST(Learners, StaticPowerKeepsItsVariance) {
+  const Eigen::MatrixXd phi = features(5, 12);
+  rt::Rng rng(9);
+  const Toy toy{phi, random_matrix(rng, 4, 5)};
+  PowerOptions wo;
+  wo.common.weighting.transform = RewardTransform::kExponential;
+  Power pw(phi, Eigen::MatrixXd::Zero(4, 5), Eigen::VectorXd::Constant(4, 0.05), wo);
+  ASSERT_TRUE(pw.update(batch_of(pw, toy, rng, 20)).ok);
+  EXPECT_TRUE((pw.policy().variance.array() == 0.05).all());
+}
+
+TEST(Learners, VarianceLimitsHold) {
+  const Eigen::MatrixXd phi = features(5, 12);
+  rt::Rng rng(10);
+  const Toy toy{phi, random_matrix(rng, 4, 5, 0.01)};
+  PeppcerOptions o = peppcer_options();
+  o.common.variance_floor = 1e-3;
+  o.common.variance_ceiling = 2e-3;
+  Peppcer pe(phi, random_initial_policy(Eigen::MatrixXd::Zero(4, 5), 2, 0.5, 0.1, 3), o);
+  EXPECT_TRUE((pe.policy().variance.array() <= 2e-3).all());  // clamped at construction
+  for (int i = 0; i < 10; ++i) ASSERT_TRUE(pe.update(batch_of(pe, toy, rng, 20)).ok);
+  EXPECT_TRUE((pe.policy().variance.array() >= 1e-3).all());
+  EXPECT_TRUE((pe.policy().variance.array() <= 2e-3).all());
+}
+
+TEST(Learners, AllLearnersImproveAToyTask) {
+  const Eigen::MatrixXd phi = features(5, 20);
+  rt::Rng rng(12);
+  const Toy toy{phi, random_matrix(rng, 4, 5, 0.5)};
+  const Eigen::MatrixXd zero = Eigen::MatrixXd::Zero(4, 5);
+  PeppcerOptions po = peppcer_options();
+  PowerOptions wo;
+  wo.common = po.common;
+  CmaesOptions co;
+  co.sigma0 = 0.3;
+  co.lambda = 20;
+  std::vector<std::unique_ptr<Learner>> ls;
+  ls.push_back(std::make_unique<Peppcer>(phi, random_initial_policy(zero, 2, 0.09, 0.3, 1), po));
+  po.noise = NoiseModel::kIsotropic;
+  ls.push_back(std::make_unique<Peppcer>(phi, random_initial_policy(zero, 2, 0.09, 0.3, 1), po));
+  ls.push_back(std::make_unique<Power>(phi, zero, Eigen::VectorXd::Constant(4, 0.01), wo));  // static σ = 0.1
+  ls.push_back(std::make_unique<CmaesLearner>(zero, co));
+  for (auto& l : ls) {
+    const double e0 = toy.error(l->mean_theta());
+    for (int i = 0; i < 60; ++i) {
+      const Result r = l->update(batch_of(*l, toy, rng, l->rollouts_per_update()));
+      ASSERT_TRUE(r.ok) << l->name() << ": " << r.error;
+    }
+    EXPECT_LT(toy.error(l->mean_theta()), 0.2 * e0) << l->name();
+  }
+}
+
+TEST(Learners, ImportanceSamplingUsesTheBestK) {
+  const Eigen::MatrixXd phi = features(4, 10);
+  rt::Rng rng(13);
+  const Toy toy{phi, random_matrix(rng, 3, 4, 0.5)};
+  PowerOptions wo;
+  wo.common.weighting.importance_best_k = 3;
+  Power pw(phi, Eigen::MatrixXd::Zero(3, 4), Eigen::VectorXd::Constant(3, 0.05), wo);
+  RolloutBatch b = batch_of(pw, toy, rng, 10);
+  // Reference: the weighted least-squares mean of only the three highest-return rollouts.
+  std::vector<std::size_t> idx(b.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+  std::sort(idx.begin(), idx.end(), [&](std::size_t x, std::size_t y) { return b[x].total_return() > b[y].total_return(); });
+  RolloutBatch best{b[idx[0]], b[idx[1]], b[idx[2]]};
+  PowerOptions plain = wo;
+  plain.common.weighting.importance_best_k = 0;
+  Power ref(phi, Eigen::MatrixXd::Zero(3, 4), Eigen::VectorXd::Constant(3, 0.05), plain);
+  ASSERT_TRUE(pw.update(b).ok);
+  ASSERT_TRUE(ref.update(best).ok);
+  EXPECT_LT((pw.policy().mean - ref.policy().mean).norm(), 1e-12);
+}
+
+TEST(Learners, PpcaInitialisationRecoversAKnownModel) {
+  const int d = 6, p = 5, t = 40, n = 2, demos = 400;
+  const Eigen::MatrixXd phi = features(p, t);
+  rt::Rng rng(14);
+  rt::PolicyParams<Cap> truth;
+  ASSERT_TRUE(rt::ok(truth.resize({d, p, n})));
+  truth.mean = random_matrix(rng, d, p);
+  truth.projection = random_matrix(rng, d, n, 0.5);
+  truth.variance.setConstant(0.01);
+  std::vector<Eigen::MatrixXd> trajectories;
+  rt::EpisodeParams<Cap> ep;
+  for (int i = 0; i < demos; ++i) {
+    ASSERT_TRUE(rt::ok(rt::sample_episode(truth, rng, 1, ep)));
+    trajectories.push_back(Eigen::MatrixXd(ep.theta) * phi);
+  }
+  LatentPolicy fit;
+  const Result r = ppca_from_demonstrations(trajectories, phi, n, 1e-8, fit);
+  ASSERT_TRUE(r.ok) << r.error;
+  const Eigen::MatrixXd mean_true = truth.mean;
+  const Eigen::MatrixXd w_true = truth.projection;
+  EXPECT_LT((fit.mean - mean_true).norm() / mean_true.norm(), 0.05);
+  // Per-step covariance W Wᵀ + σ² I of the scaled residuals, within sampling error.
+  Eigen::MatrixXd cov_true = w_true * w_true.transpose();
+  cov_true.diagonal().array() += 0.01;
+  Eigen::MatrixXd cov_fit = fit.projection * fit.projection.transpose();
+  cov_fit.diagonal() += fit.variance;
+  EXPECT_LT((cov_fit - cov_true).norm() / cov_true.norm(), 0.25);
+  EXPECT_FALSE(fit.projection.isZero(0.0));
+}
+
+TEST(Learners, RolloutRecordConversion) {
+  rt::RolloutRecord<Cap> rec;
+  rec.size = {3, 4, 2};
+  rec.steps = 5;
+  rec.theta.setConstant(3, 4, 0.5);
+  rec.latent_z.setConstant(4, 2, 0.1);
+  rec.noise_e.setConstant(3, 4, 0.2);
+  rec.actions.resize(5, 3);
+  for (int t = 0; t < 5; ++t)
+    for (int j = 0; j < 3; ++j) rec.actions(t, j) = 10.0 * t + j;
+  rec.rewards.resize(5);
+  rec.rewards << 1, 2, 3, 4, 5;
+  rec.terminal_reward = 7.0;
+  rec.completed = true;
+  rec.episode_id = 42;
+  const Rollout r = to_rollout(rec);
+  ASSERT_EQ(r.actions.rows(), 3);
+  ASSERT_EQ(r.actions.cols(), 5);
+  EXPECT_DOUBLE_EQ(r.actions(2, 4), 42.0);  // joint 2, step 4
+  EXPECT_DOUBLE_EQ(r.total_return(), 22.0);
+  EXPECT_EQ(r.episode_id, 42u);
+  EXPECT_EQ(r.theta.rows(), 3);
+}
+
+TEST(Learners, CmaesLearnerRejectsBadBatchesAndKeepsState) {
+  CmaesOptions co;
+  co.sigma0 = 0.5;
+  co.lambda = 6;
+  CmaesLearner l(Eigen::MatrixXd::Zero(2, 3), co);
+  rt::Rng rng(15);
+  const Toy toy{features(3, 5), Eigen::MatrixXd::Ones(2, 3)};
+  RolloutBatch b = batch_of(l, toy, rng, 6);
+  const Eigen::MatrixXd before = l.mean_theta();
+  RolloutBatch bad = b;
+  bad[1].rewards(0) = std::nan("");
+  EXPECT_FALSE(l.update(bad).ok);
+  bad = b;
+  bad.pop_back();
+  EXPECT_FALSE(l.update(bad).ok);
+  EXPECT_FALSE(l.update({}).ok);
+  EXPECT_EQ(l.mean_theta(), before);
+  EXPECT_DOUBLE_EQ(l.cmaes().sigma(), 0.5);
+  EXPECT_TRUE(l.update(b).ok);
+  EXPECT_EQ(l.version(), 1u);
+}
+
+}  // namespace
+}  // namespace lsps::learner
