@@ -329,3 +329,29 @@ TEST(SocketpairBus, NoBufferSendsAreRetriedWithinTheCycleInOrder) {
     EXPECT_EQ(f.can_id, node);
   }
 }
+
+TEST(SocketpairBus, EmulatorResetsThePlantWhenEveryDriveIsDisabled) {
+  PairBenchOptions o;
+  o.joints = 2;
+  PairBench b(o);
+  sim::DriveEmulatorConfig ec;  // re-init with the reset convention on
+  ec.drives = 2;
+  ec.drive[0].address = address_of(0, 1);
+  ec.drive[1].address = address_of(1, 1);
+  ec.start_enabled = true;
+  ec.command_timeout_ns = 0;
+  ec.reset_plant_when_all_disabled = true;
+  can::FrameTransport* t[1] = {&b.drive[0]};
+  ASSERT_EQ(b.emulator.init(ec, *b.plant, t), nullptr);
+  b.set_all(0.8, 20.0, 0.5);
+  for (int k = 0; k < 300; ++k) b.cycle();
+  EXPECT_NEAR(b.plant->position_rad(0), 0.8, 2e-3);
+  b.bus.send_special(can::SpecialCommand::kDisable, 0);
+  b.emulator.service(lsps::hal::monotonic_ns());
+  EXPECT_EQ(b.emulator.counters().plant_resets, 0U) << "one drive still enabled";
+  b.bus.send_special(can::SpecialCommand::kDisable, 1);
+  b.emulator.service(lsps::hal::monotonic_ns());
+  EXPECT_EQ(b.emulator.counters().plant_resets, 1U);
+  EXPECT_EQ(b.plant->position_rad(0), 0.0);
+  EXPECT_EQ(b.plant->velocity_rad_s(1), 0.0);
+}

@@ -18,6 +18,11 @@ void DampedInertiaPlant::set_joint(int j, const DampedInertiaJoint& joint) noexc
   tau_[j] = 0.0;
 }
 
+bool DampedInertiaPlant::reset() {
+  for (int j = 0; j < joints_; ++j) set_joint(j, params_[j]);
+  return true;
+}
+
 void DampedInertiaPlant::step(const ServoTarget* targets, double dt_s) {
   if (!(dt_s > 0.0)) return;
   const int substeps = static_cast<int>(std::ceil(dt_s / max_substep_s_));

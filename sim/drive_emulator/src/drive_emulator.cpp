@@ -152,11 +152,19 @@ void DriveEmulator::handle(int iface, const Frame& f, std::int64_t now_ns) {
         targets_[d] = ServoTarget{plant_->position_rad(d), 0.0, 0.0, 0.0, 0.0,
                                   targets_[d].torque_min_Nm, targets_[d].torque_max_Nm, true};
         break;
-      case mit::Special::kDisable:
+      case mit::Special::kDisable: {
         ++counters_.disables;
+        const bool was_enabled = enabled_[d];
         enabled_[d] = false;
         targets_[d].enabled = false;
+        bool any_enabled = false;
+        for (int k = 0; k < config_.drives; ++k) any_enabled = any_enabled || enabled_[k];
+        if (config_.reset_plant_when_all_disabled && was_enabled && !any_enabled && plant_->reset()) {
+          ++counters_.plant_resets;
+          for (int k = 0; k < config_.drives; ++k) zero_offset_rad_[k] = 0.0;
+        }
         break;
+      }
       case mit::Special::kSetZero:
         ++counters_.zeroes;
         zero_offset_rad_[d] = plant_->position_rad(d);

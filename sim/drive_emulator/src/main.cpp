@@ -71,6 +71,9 @@ int main(int argc, char** argv) {
   app.add_option("--reply-id", reply_id, "CAN id the drives answer on (host id)")->check(CLI::Range(0, 0x7FF));
   app.add_flag("--enabled", start_enabled, "drives start enabled (default: wait for the enable frame)");
   app.add_option("--plant", plant_name, "plant behind the drives");
+  bool reset_on_disable = false;
+  app.add_flag("--reset-on-disable", reset_on_disable,
+               "reset the plant when every drive has been disabled (simulated episodes)");
   app.add_option("--inertia", plant_options.inertia_kg_m2, "damped-inertia: kg m^2 per joint");
   app.add_option("--damping", plant_options.damping_Nm_s_per_rad, "damped-inertia: N m s/rad per joint");
   app.add_option("--initial-position", plant_options.initial_position_rad, "initial joint position, rad");
@@ -95,6 +98,7 @@ int main(int argc, char** argv) {
   config.dt_s = dt_s;
   config.command_timeout_ns = static_cast<std::int64_t>(timeout_ms * 1e6);
   config.start_enabled = start_enabled;
+  config.reset_plant_when_all_disabled = reset_on_disable;
   std::vector<std::string> ifaces;
   for (const BusMap& b : buses) {
     int iface = -1;
@@ -162,14 +166,15 @@ int main(int argc, char** argv) {
                 "{\"frames_received\":%llu,\"commands\":%llu,\"commands_while_disabled\":%llu,"
                 "\"enables\":%llu,\"disables\":%llu,\"zeroes\":%llu,\"replies_sent\":%llu,"
                 "\"reply_send_failures\":%llu,\"foreign_frames\":%llu,\"malformed_frames\":%llu,"
-                "\"timeouts\":%llu,\"plant_steps\":%llu,\"early_cycles\":%llu,\"skipped_ms\":%.3f}",
+                "\"timeouts\":%llu,\"plant_steps\":%llu,\"early_cycles\":%llu,\"plant_resets\":%llu,\"skipped_ms\":%.3f}",
                 (unsigned long long)c.frames_received, (unsigned long long)c.commands,
                 (unsigned long long)c.commands_while_disabled, (unsigned long long)c.enables,
                 (unsigned long long)c.disables, (unsigned long long)c.zeroes,
                 (unsigned long long)c.replies_sent, (unsigned long long)c.reply_send_failures,
                 (unsigned long long)c.foreign_frames, (unsigned long long)c.malformed_frames,
                 (unsigned long long)c.timeouts, (unsigned long long)c.plant_steps,
-                (unsigned long long)c.early_cycles, static_cast<double>(c.skipped_ns) / 1e6);
+                (unsigned long long)c.early_cycles, (unsigned long long)c.plant_resets,
+                static_cast<double>(c.skipped_ns) / 1e6);
   std::fprintf(stderr, "lsps-drive-emu: %s\n", json);
   if (!stats_file.empty()) std::ofstream(stats_file) << json << "\n";
   return 0;

@@ -29,11 +29,12 @@ class DampedInertiaPlant final : public Plant {
   double position_rad(int j) const noexcept override { return q_[j]; }
   double velocity_rad_s(int j) const noexcept override { return v_[j]; }
   double effort_Nm(int j) const noexcept override { return tau_[j]; }
+  bool reset() override;
 
  private:
   int joints_;
   double max_substep_s_;
-  std::array<DampedInertiaJoint, hal::kMaxJoints> params_{};
+  std::array<DampedInertiaJoint, hal::kMaxJoints> params_{};  // includes the initial state
   std::array<double, hal::kMaxJoints> q_{}, v_{}, tau_{};
 };
 

@@ -43,6 +43,9 @@ struct DriveEmulatorConfig {
   double dt_s = 0.001;
   std::int64_t command_timeout_ns = 100'000'000;  // drive-side watchdog; <= 0 disables it
   bool start_enabled = false;
+  // Emulator-only convention for simulated episodes over CAN: when the last enabled drive receives
+  // the disable frame, the plant is reset to its initial state (real drives ignore this).
+  bool reset_plant_when_all_disabled = false;
 };
 
 struct DriveEmulatorCounters {
@@ -58,6 +61,7 @@ struct DriveEmulatorCounters {
   std::uint64_t plant_steps = 0;
   std::uint64_t early_cycles = 0;      // lockstep cycles closed before every drive had a command
   std::uint64_t skipped_ns = 0;        // realtime: plant time skipped after stalls
+  std::uint64_t plant_resets = 0;
 };
 
 class DriveEmulator {

@@ -42,6 +42,8 @@ class Plant {
   virtual double velocity_rad_s(int joint) const noexcept = 0;
   // The torque the joint's drive applied in the last step.
   virtual double effort_Nm(int joint) const noexcept = 0;
+  // Back to the initial state (simulation runs reset per episode). False if the plant cannot.
+  virtual bool reset() { return false; }
 };
 
 }  // namespace lsps::sim
