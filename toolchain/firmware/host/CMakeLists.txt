@@ -1,0 +1,16 @@
+# The host side of the firmware check: lsps_fw_check runs the firmware's scenario (../scenario.hpp)
+# with the host compiler in float and in double, and compares a chip's report with both.
+cmake_minimum_required(VERSION 3.25)
+project(lsps_fw_host_check LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(LSPS_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../../..)
+include(${LSPS_ROOT}/cmake/LspsWarnings.cmake)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+set(LSPS_FW_STEPS 4 CACHE STRING "T, steps per episode (must match the firmware)")
+
+add_executable(lsps_fw_check fw_check.cpp)
+target_include_directories(lsps_fw_check PRIVATE ${LSPS_ROOT}/rt/include ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_compile_definitions(lsps_fw_check PRIVATE LSPS_FW_STEPS=${LSPS_FW_STEPS})
+target_link_libraries(lsps_fw_check PRIVATE Eigen3::Eigen lsps_warnings)
