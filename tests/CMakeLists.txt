@@ -16,8 +16,12 @@ add_custom_target(lsps_tsan_tests)
 # Shared test support (allocation probe, statistics helpers).
 add_subdirectory(support)
 
+# An area switched off with -DLSPS_BUILD_<AREA>=OFF (e.g. apps/ in the aarch64 cross build) takes its tests along.
 foreach(area rt hal learner sim apps vm)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+  string(TOUPPER ${area} AREA_UPPER)
+  if(DEFINED LSPS_BUILD_${AREA_UPPER} AND NOT LSPS_BUILD_${AREA_UPPER})
+    message(STATUS "tests/${area}: not built (LSPS_BUILD_${AREA_UPPER}=OFF)")
+  elseif(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
 endforeach()
