@@ -463,3 +463,46 @@ TEST(Vcan, ReceiveQueueOverflowIsCountedNotSilent) {
   EXPECT_EQ(received + dropped, static_cast<std::uint64_t>(sent_total + 1));
   EXPECT_EQ(b.bus.counters().unknown_drive, received);
 }
+
+TEST(Vcan, CanplayerReplaysOurLogOntoTheBus) {
+  const std::string dir = tmp_dir(), ours = dir + "/replay-src.log", wire = dir + "/replay-wire.log";
+  std::vector<can::Frame> frames;
+  {
+    can::CandumpLog log;
+    const char* names[2] = {"vcan0", "vcan1"};
+    ASSERT_EQ(log.open(ours.c_str(), names, 2), nullptr);
+    for (int k = 0; k < 200; ++k) {
+      can::Frame f = can::make_frame(static_cast<std::uint32_t>((k * 37) % 0x7FF), static_cast<std::uint8_t>(k % 9));
+      for (int i = 0; i < 8; ++i) f.data[i] = static_cast<std::uint8_t>(k + 3 * i);
+      if (k % 50 == 7) f.can_id = 0x1ABCDE0 | CAN_EFF_FLAG;
+      frames.push_back(f);
+      log.on_frame(k % 2, f, lsps::hal::realtime_ns(), true);
+    }
+    log.close();
+  }
+  Child dump("candump -L -d -r 16777216 vcan0 vcan1 > " + wire);
+  ::usleep(300000);
+  ASSERT_EQ(sh("canplayer -I " + ours), 0);
+  ::usleep(300000);
+  dump.stop();
+  int drops = 0;
+  const std::vector<Wire> seen = read_candump(wire, &drops);
+  ASSERT_EQ(drops, 0);
+  ASSERT_EQ(seen.size(), frames.size());
+  // candump reads each interface on its own socket: the order holds per interface.
+  for (const char* iface : {"vcan0", "vcan1"}) {
+    std::vector<const Wire*> got;
+    std::vector<const can::Frame*> want;
+    for (const Wire& w : seen)
+      if (w.iface == iface) got.push_back(&w);
+    for (std::size_t k = 0; k < frames.size(); ++k)
+      if ((k % 2 ? "vcan1" : "vcan0") == std::string(iface)) want.push_back(&frames[k]);
+    ASSERT_EQ(got.size(), want.size()) << iface;
+    for (std::size_t k = 0; k < want.size(); ++k) {
+      EXPECT_EQ(got[k]->id, want[k]->can_id & CAN_EFF_MASK) << iface << " " << k;
+      EXPECT_EQ(got[k]->eff, (want[k]->can_id & CAN_EFF_FLAG) != 0) << iface << " " << k;
+      ASSERT_EQ(got[k]->data.size(), want[k]->len) << iface << " " << k;
+      for (int i = 0; i < want[k]->len; ++i) EXPECT_EQ(got[k]->data[i], want[k]->data[i]) << k;
+    }
+  }
+}
