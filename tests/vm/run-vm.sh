@@ -49,7 +49,7 @@ bash "$here/build-initramfs.sh" "$kroot" "$initrd"
 command -v qemu-system-x86_64 >/dev/null || { echo "run-vm: qemu-system-x86_64 missing (qemu-system-x86)" >&2; exit 1; }
 
 echo "run-vm: booting $abi under qemu (TCG), job $(basename "$job"), timeout ${timeout_s}s"
-start=$(date +%s.%N)
+start_ns=$(date +%s%N)
 set +e
 timeout --kill-after=10 "$timeout_s" qemu-system-x86_64 \
   -accel tcg -cpu max -m 1024 -smp 1 -nographic -no-reboot -monitor none -serial stdio -nic none \
@@ -60,9 +60,8 @@ timeout --kill-after=10 "$timeout_s" qemu-system-x86_64 \
   > "$out/console.log" 2>&1
 qemu_rc=$?
 set -e
-end=$(date +%s.%N)
 grep -a 'lsps-vm' "$out/console.log" || true
-echo "run-vm: VM wall time $(echo "$end - $start" | bc) s (qemu exit $qemu_rc)"
+echo "run-vm: VM wall time $(( ($(date +%s%N) - start_ns) / 1000000 )) ms (qemu exit $qemu_rc)"
 if [ -f "$out/guest.log" ]; then
   cat "$out/guest.log"
 fi
