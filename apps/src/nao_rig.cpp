@@ -15,6 +15,7 @@
 #include <exception>
 #include <thread>
 
+#include "lsps/apps/doorbell.hpp"
 #include "lsps/apps/nao_rig.hpp"
 #include "lsps/hal/clock.hpp"
 #include "lsps/rt/spsc_queue.hpp"
@@ -31,7 +32,7 @@ void short_pause() noexcept {
 
 struct PlantCommand {
   hal::JointCommand command{};
-  bool reset = false;  // back to the saved StandInit state instead of stepping
+  bool reset = false;  // back to the saved StandInit state first, then step
 };
 struct PlantReply {
   hal::JointState state{};
@@ -51,6 +52,7 @@ class PlantThread {
   }
   ~PlantThread() {
     stop_.store(true, std::memory_order_release);
+    command_bell.ring();
     if (thread_.joinable()) thread_.join();
   }
   PlantThread(const PlantThread&) = delete;
@@ -58,6 +60,7 @@ class PlantThread {
 
   rt::SpscQueue<PlantCommand, 4> commands;
   rt::SpscQueue<PlantReply, 4> replies;
+  Doorbell command_bell, reply_bell;
   // Constant after construction (read by the rig set-up).
   std::array<double, sim::kNaoJoints> lower{}, upper{}, max_velocity{};
   sim::NaoGains gains{};
@@ -84,9 +87,10 @@ class PlantThread {
     }
     ready_.store(true, std::memory_order_release);
     while (!stop_.load(std::memory_order_acquire)) {
+      const std::uint32_t seen = command_bell.count();
       PlantCommand* c = commands.try_peek();
       if (c == nullptr) {
-        short_pause();
+        command_bell.wait(seen, hal::monotonic_ns() + 20'000'000);  // wakes to check stop_ too
         continue;
       }
       bool failed = false;
@@ -94,10 +98,9 @@ class PlantThread {
         if (c->reset) {
           plant->reset();
           ++resets;
-        } else {
-          plant->step(c->command);
-          ++steps;
         }
+        plant->step(c->command);
+        ++steps;
       } catch (const std::exception&) {
         // The integrator gave up (a violent motion drove the state to NaN): the plant goes back
         // to StandInit and this reply reports every joint faulted, so the executor aborts the
@@ -120,6 +123,7 @@ class PlantThread {
     if (failed)
       for (int j = 0; j < r->state.joints; ++j) r->state.status[static_cast<std::size_t>(j)] = hal::JointStatus::kFault;
     replies.publish();
+    reply_bell.ring();
   }
 
   std::thread thread_;
@@ -139,12 +143,14 @@ class NaoPlantBus final : public hal::JointBus {
     slot->reset = reset_pending_;
     reset_pending_ = false;
     plant_.commands.publish();
+    plant_.command_bell.ring();
     ++outstanding_;
     return hal::BusStatus::kOk;
   }
 
   hal::BusStatus read(hal::JointState& state, std::int64_t deadline_ns) noexcept override {
     for (;;) {
+      const std::uint32_t seen = plant_.reply_bell.count();
       if (PlantReply* r = plant_.replies.try_peek()) {
         latest_ = *r;
         plant_.replies.release();
@@ -158,7 +164,7 @@ class NaoPlantBus final : public hal::JointBus {
         for (int j = 0; j < sim::kNaoJoints; ++j) state.status[static_cast<std::size_t>(j)] = hal::JointStatus::kStale;
         return hal::BusStatus::kTimeout;
       }
-      short_pause();
+      plant_.reply_bell.wait(seen, deadline_ns);
     }
     have_state_ = true;
     state = latest_.state;
@@ -217,7 +223,7 @@ class NaoStandTask final : public RtTask {
       cmd.torque_ff_Nm[k] = 0.0;
     }
   }
-  void episode_finished() noexcept override { bus_.request_reset(); }
+  void episode_started() noexcept override { bus_.request_reset(); }
 
  private:
   NaoPlantBus& bus_;

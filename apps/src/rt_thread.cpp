@@ -1,5 +1,6 @@
 #include "lsps/apps/rt_thread.hpp"
 
+#include <sys/prctl.h>
 #include <time.h>
 
 #include <cstdio>
@@ -48,6 +49,7 @@ void loop_with(Clock& clock, const RtThreadConfig& cfg, hal::JointBus& bus, RtTa
         for (int j = 0; j < joints; ++j) q_meas(j) = state.position_rad[static_cast<std::size_t>(j)];
         task.observe(state);
         const rt::TickStatus ts = exec.tick(q_meas, joints_ok, reward, q_cmd);
+        if (ts == rt::TickStatus::kRunning && exec.step() == 1) task.episode_started();
         if (ts == rt::TickStatus::kEpisodeDone) {
           if (EpisodeMetrics* m = metrics.try_claim()) {
             m->episode_id = exec.episode_id();
@@ -86,6 +88,9 @@ void run_rt_thread(const RtThreadConfig& cfg, hal::JointBus& bus, RtTask& task, 
   } else {
     report.realtime = cfg.steady_clock ? "SCHED_FIFO not requested" : "virtual clock (lockstep), not real-time";
   }
+  // Lockstep: the bus read polls the plant with µs sleeps; the default 50 µs timer slack would
+  // stretch every one of them.
+  if (!cfg.steady_clock) ::prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);
   // The histograms (2 × 80 kB) live on the heap, allocated before the probe is armed.
   auto stats_holder = std::make_unique<rt::LoopStats>();
   rt::LoopStats& stats = *stats_holder;

@@ -15,15 +15,15 @@ ArmConfig default_fig3_config() {
   AlgorithmSettings& s = c.algorithm;
   s.latent = 5;
   s.rollouts = 30;
-  s.initial_sigma = 0.3;
-  s.power_static_sigma = 0.3;
-  s.w_scale = 0.3;
-  s.cmaes_sigma0 = 0.3;
-  s.variance_floor = 1e-8;
+  s.initial_sigma = 0.1;       // rad, per entry of E (and CMA-ES σ0, static PoWER σ): one scale for all
+  s.power_static_sigma = 0.1;
+  s.w_scale = 0.1;             // W_ij ~ N(0, 0.1²): latent exploration of the same order as E's
+  s.cmaes_sigma0 = 0.1;
+  s.variance_floor = 1e-4;     // σ_j >= 0.01 rad: without it the adaptive variances collapse
   s.variance_ceiling = 1.0;
   s.weighting.mode = learner::WeightMode::kRewardToGo;
   s.weighting.transform = learner::RewardTransform::kExponential;
-  s.weighting.beta = 10.0;
+  s.weighting.beta = 5.0;
   s.weighting.importance_best_k = 0;
   return c;
 }

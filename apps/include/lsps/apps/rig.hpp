@@ -37,7 +37,11 @@ class RtTask {
       cmd.torque_ff_Nm[static_cast<std::size_t>(j)] = 0.0;
     }
   }
-  // The executor closed an episode (e.g. a simulated plant resets to its start state now).
+  // The executor began an episode: this tick's command is its first action (a simulated plant
+  // resets to its start state before it executes it, so every episode starts from the same state
+  // however long the executor held before).
+  virtual void episode_started() noexcept {}
+  // The executor closed an episode.
   virtual void episode_finished() noexcept {}
 };
 

@@ -1,0 +1,14 @@
+# tests/apps: the run infrastructure (files, settings, session replay) and whole runs of the lsps
+# command (threads, kill -9 and resume, bad input and exit codes).
+lsps_add_gtest(lsps_apps_unit_tests
+  SOURCES test_files.cpp test_settings.cpp test_session.cpp
+  LIBS lsps_apps)
+
+lsps_add_gtest(lsps_apps_run_tests
+  SOURCES test_train.cpp test_kill_resume.cpp
+  LIBS lsps_apps Threads::Threads
+  LABELS tsan
+  TIMEOUT 600)
+target_compile_definitions(lsps_apps_run_tests PRIVATE LSPS_BINARY="$<TARGET_FILE:lsps>")
+add_dependencies(lsps_apps_run_tests lsps)
+add_dependencies(lsps_tsan_tests lsps_apps_run_tests)

@@ -1,0 +1,196 @@
+// The learning session (the learner thread's bookkeeping), without threads: episodes are simulated
+// offline on the planar arm. A replay of any prefix of a run's episodes, then continuing live,
+// ends in exactly the same policy as the uninterrupted run (what --resume relies on); a NaN reward
+// is rejected, counted and replaced and the learner never sees it.
+#include <gtest/gtest.h>
+
+#include <deque>
+
+#include "lsps/apps/learner_factory.hpp"
+#include "lsps/apps/learning_session.hpp"
+#include "lsps/apps/rig.hpp"
+#include "lsps/sim/circle_tracking.hpp"
+
+using namespace lsps::apps;
+using EpisodeParams = LearningSession::EpisodeParams;
+
+namespace {
+
+Settings small_arm(const std::string& algorithm = "peppcer") {
+  Settings s;
+  s.run.task = "arm-ik";
+  s.run.algorithm = algorithm;
+  s.run.iterations = 5;
+  s.run.rollouts_per_iteration = 8;
+  s.run.seed = 42;
+  s.arm.joints = 6;
+  s.arm.steps = 20;
+  s.policy.features = 5;
+  s.policy.latent = 2;
+  s.policy.initial_variance = 0.02;
+  return s;
+}
+
+// The arm episode as the executor runs it in absolute mode on the kinematic plant (no clamps are
+// reached at these scales): a_t = Θ φ_t, r_t = exp(−D_t).
+LoggedEpisode simulate(const EpisodeParams& ep, const TaskShape& shape, bool nan_reward = false) {
+  const lsps::sim::CircleTracking tracking(lsps::sim::PlanarArm(shape.joints),
+                                           lsps::sim::CircleSettings{0.4, 0.3, 0.2, shape.steps});
+  LoggedEpisode e;
+  e.kind = ep.evaluation ? EpisodeKind::kEvaluation : EpisodeKind::kSample;
+  e.completed = true;
+  e.episode_id = ep.episode_id;
+  e.policy_version = ep.policy_version;
+  e.theta = ep.theta.cast<double>();
+  e.latent_z = ep.latent_z.cast<double>();
+  e.noise_e = ep.noise_e.cast<double>();
+  e.actions = (e.theta * shape.features_pt).transpose();  // T × D
+  e.q_cmd_rad = e.actions;
+  e.q_meas_rad = e.actions;
+  e.rewards.resize(shape.steps);
+  double sum = 0.0;
+  for (int t = 0; t < shape.steps; ++t) {
+    const Eigen::VectorXd q = e.actions.row(t).transpose();
+    const double d = (tracking.arm().end_effector_m(q) - tracking.target_m(t)).norm();
+    sum += d;
+    e.rewards(t) = lsps::sim::CircleTracking::reward(d);
+  }
+  if (nan_reward) e.rewards(shape.steps / 2) = std::nan("");
+  e.reward_nonfinite = nan_reward;
+  e.metrics = {{"sum_distance_m", sum}};
+  return e;
+}
+
+LearningSession make_session(const Settings& s, const TaskShape& shape) {
+  return LearningSession(make_learner(s, shape), s.run.iterations, s.run.evaluate,
+                         static_cast<std::uint64_t>(s.run.seed));
+}
+
+// Runs `session` live to the end: propose everything that can be decided, run the oldest, repeat.
+// Sample number `nan_every` (1-based, 0 = never) gets a NaN reward. Appends to `episodes`.
+void run_live(LearningSession& session, const TaskShape& shape, std::vector<LoggedEpisode>& episodes,
+              int nan_every = 0) {
+  std::deque<EpisodeParams> queue;
+  auto ep = std::make_unique<EpisodeParams>();
+  int samples = 0;
+  for (const auto& e : episodes) samples += e.kind == EpisodeKind::kSample;
+  while (!session.done()) {
+    while (session.next_episode(*ep)) queue.push_back(*ep);
+    ASSERT_FALSE(queue.empty()) << "the session waits for nothing";
+    const EpisodeParams front = queue.front();
+    queue.pop_front();
+    const bool sample = !front.evaluation;
+    if (sample) ++samples;
+    LoggedEpisode e = simulate(front, shape, sample && nan_every > 0 && samples % nan_every == 0);
+    session.accept(e);
+    episodes.push_back(e);
+  }
+}
+
+void expect_same_number(double a, double b, std::size_t i) {
+  if (std::isnan(a)) EXPECT_TRUE(std::isnan(b)) << i;
+  else EXPECT_EQ(a, b) << i;
+}
+
+void expect_same_history(const LearningSession& a, const LearningSession& b) {
+  ASSERT_EQ(a.history().size(), b.history().size());
+  for (std::size_t i = 0; i < a.history().size(); ++i) {
+    expect_same_number(a.history()[i].eval_return, b.history()[i].eval_return, i);
+    expect_same_number(a.history()[i].batch_mean_return, b.history()[i].batch_mean_return, i);
+    EXPECT_EQ(a.history()[i].rollouts, b.history()[i].rollouts) << i;
+  }
+}
+
+}  // namespace
+
+TEST(LearningSession, ReplayingAnyPrefixThenContinuingGivesExactlyTheUninterruptedRun) {
+  for (const std::string algorithm : {"peppcer", "power-adaptive", "cmaes"}) {
+    SCOPED_TRACE(algorithm);
+    const Settings s = small_arm(algorithm);
+    const TaskShape shape = task_shape(s);
+    LearningSession reference = make_session(s, shape);
+    std::vector<LoggedEpisode> log;
+    run_live(reference, shape, log, 11);
+    ASSERT_TRUE(reference.done());
+    EXPECT_EQ(reference.round(), s.run.iterations);
+    EXPECT_GT(reference.counters().rejected_nonfinite, 0u);
+    EXPECT_EQ(reference.counters().samples_used,
+              static_cast<std::uint64_t>(s.run.iterations * s.run.rollouts_per_iteration));
+    for (std::size_t cut : {std::size_t{0}, std::size_t{1}, std::size_t{9}, std::size_t{23}, log.size() / 2,
+                            log.size() - 1, log.size()}) {
+      SCOPED_TRACE("cut after " + std::to_string(cut) + " episodes");
+      LearningSession resumed = make_session(s, shape);
+      std::vector<LoggedEpisode> episodes(log.begin(), log.begin() + static_cast<std::ptrdiff_t>(cut));
+      for (LoggedEpisode e : episodes) resumed.replay(e);
+      run_live(resumed, shape, episodes, 11);
+      ASSERT_EQ(episodes.size(), log.size());
+      const Eigen::MatrixXd a = reference.learner().mean_theta(), b = resumed.learner().mean_theta();
+      EXPECT_EQ((a - b).cwiseAbs().maxCoeff(), 0.0);
+      EXPECT_EQ(resumed.learner().version(), reference.learner().version());
+      expect_same_history(reference, resumed);
+      EXPECT_EQ(resumed.counters().rejected_nonfinite, reference.counters().rejected_nonfinite);
+      for (std::size_t i = 0; i < log.size(); ++i) EXPECT_EQ(episodes[i].theta, log[i].theta) << "episode " << i;
+    }
+  }
+}
+
+TEST(LearningSession, ANanRewardIsRejectedCountedReplacedAndNeverLearnedFrom) {
+  Settings s = small_arm("peppcer");
+  s.run.rollouts_per_iteration = 4;
+  s.run.evaluate = false;
+  const TaskShape shape = task_shape(s);
+  LearningSession session = make_session(s, shape);
+  auto ep = std::make_unique<EpisodeParams>();
+  std::vector<EpisodeParams> proposed;
+  while (session.next_episode(*ep)) proposed.push_back(*ep);
+  ASSERT_EQ(proposed.size(), 4u);
+  lsps::learner::RolloutBatch usable;
+  for (std::size_t i = 0; i < proposed.size(); ++i) {
+    LoggedEpisode e = simulate(proposed[i], shape, i == 1);
+    const auto ev = session.accept(e);
+    EXPECT_EQ(ev.rejected, i == 1);
+    EXPECT_FALSE(ev.updated);
+    EXPECT_EQ(e.rejected, i == 1);
+    if (i != 1) usable.push_back(e.to_rollout());
+  }
+  EXPECT_EQ(session.counters().rejected_nonfinite, 1u);
+  EXPECT_EQ(session.learner().version(), 0u);  // the policy stays
+  ASSERT_TRUE(session.next_episode(*ep));       // a replacement
+  EXPECT_FALSE(ep->evaluation);
+  LoggedEpisode e = simulate(*ep, shape);
+  usable.push_back(e.to_rollout());
+  const auto ev = session.accept(e);
+  EXPECT_TRUE(ev.updated);
+  EXPECT_TRUE(ev.update_ok);
+  EXPECT_EQ(session.learner().version(), 1u);
+  // Independently: a fresh learner updated with only the four usable rollouts.
+  auto direct = make_learner(s, shape);
+  ASSERT_TRUE(direct->update(usable).ok);
+  EXPECT_EQ((direct->mean_theta() - session.learner().mean_theta()).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(LearningSession, ALogOfOtherSettingsIsRefused) {
+  const Settings s = small_arm("peppcer");
+  const TaskShape shape = task_shape(s);
+  LearningSession a = make_session(s, shape);
+  std::vector<LoggedEpisode> log;
+  run_live(a, shape, log);
+  Settings other = s;
+  other.run.seed = 43;
+  LearningSession b = make_session(other, shape);
+  bool refused = false;
+  try {
+    for (LoggedEpisode e : log) b.replay(e);
+  } catch (const std::runtime_error& e) {
+    refused = std::string(e.what()).find("other settings") != std::string::npos;
+  }
+  EXPECT_TRUE(refused);
+  Settings fewer = s;
+  fewer.run.iterations = 2;
+  LearningSession c = make_session(fewer, shape);
+  EXPECT_THROW(
+      {
+        for (LoggedEpisode e : log) c.replay(e);
+      },
+      std::runtime_error);
+}

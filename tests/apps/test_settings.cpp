@@ -1,0 +1,106 @@
+// Settings: TOML file over the defaults, command-line overrides, the settings-in-force file
+// round trip, and clear errors (file, line, key) for broken input.
+#include <gtest/gtest.h>
+
+#include "lsps/apps/settings.hpp"
+
+using namespace lsps::apps;
+
+namespace {
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const SettingsError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Settings, TomlOverridesDefaultsAndLeavesTheRestAlone) {
+  const Settings s = parse_settings(
+      "[run]\ntask = \"nao-stand\"\nrollouts_per_iteration = 20\nseed = 7\n"
+      "[policy]\nlatent = 3\ninitial_variance = 2.5e-5\n[rt]\nlock_memory = true\n",
+      "test.toml");
+  EXPECT_EQ(s.run.task, "nao-stand");
+  EXPECT_EQ(s.run.rollouts_per_iteration, 20);
+  EXPECT_EQ(s.run.seed, 7);
+  EXPECT_EQ(s.policy.latent, 3);
+  EXPECT_DOUBLE_EQ(s.policy.initial_variance, 2.5e-5);
+  EXPECT_TRUE(s.rt.lock_memory);
+  const Settings d;
+  EXPECT_EQ(s.run.algorithm, d.run.algorithm);
+  EXPECT_EQ(s.run.iterations, d.run.iterations);
+  EXPECT_EQ(s.policy.features, d.policy.features);
+}
+
+TEST(Settings, TheSettingsInForceRoundTripExactly) {
+  Settings s;
+  s.run.output = "runs/with \"quotes\" and \\ backslash";
+  s.policy.initial_variance = 0.1 + 0.2;  // not representable in few digits
+  s.learner.variance_ceiling = 3.0;        // an integral double stays a float
+  s.run.seed = 1234567890123LL;
+  s.nao.filmstrip = "";
+  const std::string text = to_toml(s);
+  const Settings back = parse_settings(text, "settings.toml", Settings{});
+  EXPECT_EQ(to_toml(back), text);
+  EXPECT_EQ(back.run.output, s.run.output);
+  EXPECT_EQ(back.policy.initial_variance, s.policy.initial_variance);
+  EXPECT_EQ(back.run.seed, s.run.seed);
+  // Every documented key appears in the file.
+  for (const auto& [key, doc] : setting_keys()) {
+    const std::string leaf = key.substr(key.find('.') + 1);
+    EXPECT_NE(text.find("\n" + leaf + " = "), std::string::npos) << key;
+  }
+}
+
+TEST(Settings, CommandLineOverridesAreTyped) {
+  Settings s;
+  apply_override(s, "run.iterations=12");
+  apply_override(s, "run.evaluate=false");
+  apply_override(s, "rt.control_rate_hz=250.5");
+  apply_override(s, "run.algorithm=cmaes");
+  EXPECT_EQ(s.run.iterations, 12);
+  EXPECT_FALSE(s.run.evaluate);
+  EXPECT_DOUBLE_EQ(s.rt.control_rate_hz, 250.5);
+  EXPECT_EQ(s.run.algorithm, "cmaes");
+  EXPECT_NE(error_of([&] { apply_override(s, "run.iterations=12x"); }).find("integer"), std::string::npos);
+  EXPECT_NE(error_of([&] { apply_override(s, "run.evaluate=yes"); }).find("true or false"), std::string::npos);
+  EXPECT_NE(error_of([&] { apply_override(s, "run.nonsense=1"); }).find("unknown setting run.nonsense"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { apply_override(s, "novalue"); }).find("section.key=value"), std::string::npos);
+  EXPECT_EQ(s.run.iterations, 12);  // a failed override changes nothing
+}
+
+TEST(Settings, BrokenFilesGiveTheFileLineAndKey) {
+  std::string e = error_of([] { parse_settings("[run]\niterations = 10\ntask = \"arm-ik\n", "bad.toml"); });
+  EXPECT_NE(e.find("bad.toml:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("broken TOML"), std::string::npos) << e;
+  e = error_of([] { parse_settings("[run]\n\niterationz = 10\n", "typo.toml"); });
+  EXPECT_NE(e.find("typo.toml:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("run.iterationz"), std::string::npos) << e;
+  e = error_of([] { parse_settings("[run]\niterations = \"ten\"\n", "type.toml"); });
+  EXPECT_NE(e.find("type.toml:2"), std::string::npos) << e;
+  EXPECT_NE(e.find("must be an integer"), std::string::npos) << e;
+  e = error_of([] { parse_settings("iterations = 3\n", "flat.toml"); });
+  EXPECT_NE(e.find("section"), std::string::npos) << e;
+  e = error_of([] { load_settings_file("/nonexistent/lsps.toml"); });
+  EXPECT_NE(e.find("/nonexistent/lsps.toml"), std::string::npos) << e;
+}
+
+TEST(Settings, ValidationNamesTheBadSetting) {
+  Settings s;
+  EXPECT_NO_THROW(validate(s));
+  s.run.algorithm = "sgd";
+  EXPECT_NE(error_of([&] { validate(s); }).find("run.algorithm"), std::string::npos);
+  s = Settings{};
+  s.policy.latent = 13;
+  EXPECT_NE(error_of([&] { validate(s); }).find("policy.latent"), std::string::npos);
+  s = Settings{};
+  s.rt.control_rate_hz = -1.0;
+  EXPECT_NE(error_of([&] { validate(s); }).find("rt.control_rate_hz"), std::string::npos);
+  s = Settings{};
+  s.learner.variance_floor = 2.0;
+  s.learner.variance_ceiling = 1.0;
+  EXPECT_NE(error_of([&] { validate(s); }).find("variance_floor"), std::string::npos);
+}

@@ -1,0 +1,325 @@
+// Whole runs of `lsps train` on task arm-ik with the real RT thread and learner thread: the curve
+// falls, the RT thread allocates nothing, every file of the run folder is there and consistent;
+// every algorithm runs; NaN rewards are rejected and counted; bad input gives a clear message and
+// a non-zero exit code; the offline update reproduces the online one exactly.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+
+#include "lsps/apps/atomic_file.hpp"
+#include "lsps/apps/commands.hpp"
+#include "lsps/apps/policy_file.hpp"
+#include "lsps/apps/rollout_log.hpp"
+#include "lsps/apps/train.hpp"
+
+namespace fs = std::filesystem;
+using namespace lsps::apps;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("lsps_run_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+Settings arm_settings(const fs::path& out, const std::string& algorithm = "peppcer") {
+  Settings s;
+  s.run.task = "arm-ik";
+  s.run.algorithm = algorithm;
+  s.run.iterations = 12;
+  s.run.rollouts_per_iteration = 15;
+  s.run.seed = 5;
+  s.run.output = out.string();
+  s.arm.joints = 10;
+  s.arm.steps = 30;
+  s.policy.features = 8;
+  s.policy.latent = 3;
+  s.policy.initial_variance = 0.05;
+  s.learner.transform = "exp";
+  s.learner.cmaes_sigma0 = 0.2;
+  return s;
+}
+
+std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
+  std::ifstream in(p);
+  std::vector<std::vector<std::string>> rows;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::size_t start = 0;
+    for (;;) {
+      const std::size_t comma = line.find(',', start);
+      cells.push_back(line.substr(start, comma - start));
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+// A bus that never answers.
+class SilentBus final : public lsps::hal::JointBus {
+ public:
+  int joints() const noexcept override { return 10; }
+  lsps::hal::BusStatus write(const lsps::hal::JointCommand&) noexcept override { return lsps::hal::BusStatus::kOk; }
+  lsps::hal::BusStatus read(lsps::hal::JointState&, std::int64_t) noexcept override {
+    return lsps::hal::BusStatus::kTimeout;
+  }
+};
+
+// Wraps the arm task: every 4th episode's reward at step 7 is NaN (as a broken sensor would give).
+class NanEveryFourth final : public RtTask {
+ public:
+  explicit NanEveryFourth(std::unique_ptr<RtTask> inner) : inner_(std::move(inner)) {}
+  double step_reward(int t, const JointVector& c, const JointVector& m) noexcept override {
+    if (t == 0) ++episode_;
+    const double r = inner_->step_reward(t, c, m);
+    return (episode_ % 4 == 2 && t == 7) ? std::nan("") : r;
+  }
+  double terminal_reward(const JointVector& q) noexcept override { return inner_->terminal_reward(q); }
+  int episode_metrics(double* out, int n) noexcept override { return inner_->episode_metrics(out, n); }
+
+ private:
+  std::unique_ptr<RtTask> inner_;
+  int episode_ = 0;
+};
+
+int cli(std::vector<std::string> args, const RigFactory& f = {}) {
+  args.insert(args.begin(), "lsps");
+  std::vector<const char*> argv;
+  for (const auto& a : args) argv.push_back(a.c_str());
+  return run_cli(static_cast<int>(argv.size()), argv.data(), f);
+}
+
+}  // namespace
+
+TEST(Train, ArmIkLearnsThroughTheRtAndLearnerThreadsWithoutRtAllocations) {
+  const fs::path dir = fresh_dir("arm");
+  TrainOptions o;
+  o.settings = arm_settings(dir);
+  o.quiet = true;
+  const RunSummary sum = train(o);
+  EXPECT_TRUE(sum.finished);
+  EXPECT_EQ(sum.iterations_done, 12);
+  EXPECT_EQ(sum.rt.rt_heap_allocations, 0u);
+  EXPECT_EQ(sum.rt.episodes_completed, 12u * 15u + 13u);
+  EXPECT_EQ(sum.rt.episodes_aborted, 0u);
+  EXPECT_EQ(sum.counters.samples_used, 12u * 15u);
+  EXPECT_GT(sum.rt.ticks, sum.rt.episodes_completed * 30u);
+
+  // The learning curve: the mean policy's summed distance to the target must fall clearly.
+  const auto rows = read_csv(dir / "curve.csv");
+  ASSERT_EQ(rows.size(), 14u);  // header + iterations 0..12
+  EXPECT_EQ(rows[0][9], "eval_sum_distance_m");
+  const double first = std::stod(rows[1][9]), last = std::stod(rows[13][9]);
+  EXPECT_LT(last, 0.8 * first) << "sum of distances " << first << " -> " << last;
+  // The return in the curve is the one of the metric: r_t = exp(-D_t) <= 1 per step.
+  EXPECT_LE(std::stod(rows[13][3]), 30.0);
+
+  // The run folder.
+  for (const char* f : {"settings.toml", "rollouts.lsrl", "policy.lsps", "curve.csv", "curve.png", "summary.json",
+                        "summary.txt", "events.log"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  for (int v = 0; v <= 12; ++v) EXPECT_TRUE(fs::exists(policy_path(dir, static_cast<std::uint64_t>(v)))) << v;
+  EXPECT_EQ(read_whole_file(dir / "policy.lsps"), read_whole_file(policy_path(dir, 12)));
+  const PolicyFile p = read_policy_file(dir / "policy.lsps");
+  EXPECT_EQ(p.version, 12u);
+  EXPECT_EQ(p.policy.mean.rows(), 10);
+  const RolloutLogScan scan = scan_rollout_log(dir / "rollouts.lsrl");
+  EXPECT_EQ(scan.dropped_bytes, 0u);
+  ASSERT_EQ(scan.episodes.size(), 12u * 15u + 13u);
+  // The episodes ran in the order they were proposed: evaluation first, then its round's samples.
+  EXPECT_EQ(scan.episodes[0].kind, EpisodeKind::kEvaluation);
+  EXPECT_EQ(scan.episodes[1].kind, EpisodeKind::kSample);
+  EXPECT_EQ(scan.episodes[1].q_meas_rad.rows(), 30);
+  // The kinematic plant: the measured position at step t is the command of step t-1.
+  EXPECT_EQ((scan.episodes[1].q_meas_rad.row(5) - scan.episodes[1].q_cmd_rad.row(4)).cwiseAbs().maxCoeff(), 0.0);
+  const Settings back = load_settings_file(dir / "settings.toml");
+  EXPECT_EQ(to_toml(back), to_toml(o.settings));
+  EXPECT_NE(read_whole_file(dir / "summary.txt").find("heap allocations in the RT thread: 0 (ok)"), std::string::npos);
+}
+
+TEST(Train, EveryAlgorithmRunsToTheEnd) {
+  for (const std::string a : {"peppcer", "peppcer-diag", "power", "power-adaptive", "cmaes"}) {
+    SCOPED_TRACE(a);
+    const fs::path dir = fresh_dir("algo_" + a);
+    TrainOptions o;
+    o.settings = arm_settings(dir, a);
+    o.settings.run.iterations = 3;
+    o.settings.run.rollouts_per_iteration = 8;
+    o.quiet = true;
+    const RunSummary sum = train(o);
+    EXPECT_TRUE(sum.finished);
+    EXPECT_EQ(sum.iterations_done, 3);
+    EXPECT_EQ(sum.counters.update_failures, 0u);
+    EXPECT_EQ(sum.rt.rt_heap_allocations, 0u);
+    EXPECT_EQ(read_policy_file(dir / "policy.lsps").version, 3u);
+  }
+}
+
+TEST(Train, NanRewardsAreRejectedAndCountedAndThePolicyStays) {
+  const fs::path dir = fresh_dir("nan");
+  TrainOptions o;
+  o.settings = arm_settings(dir);
+  o.settings.run.iterations = 4;
+  o.quiet = true;
+  o.rig_factory = [](const Settings& s) {
+    TaskRig rig = make_arm_rig(s);
+    rig.task = std::make_unique<NanEveryFourth>(std::move(rig.task));
+    return rig;
+  };
+  const RunSummary sum = train(o);
+  EXPECT_TRUE(sum.finished);
+  EXPECT_EQ(sum.iterations_done, 4);
+  EXPECT_GE(sum.counters.rejected_nonfinite, 15u);  // a quarter of > 64 episodes
+  EXPECT_EQ(sum.counters.samples_used, 4u * 15u);   // every update still saw H usable rollouts
+  EXPECT_EQ(sum.counters.update_failures, 0u);
+  EXPECT_EQ(sum.rt.nonfinite_rewards, sum.counters.rejected_nonfinite);
+  EXPECT_EQ(sum.rt.rt_heap_allocations, 0u);
+  const RolloutLogScan scan = scan_rollout_log(dir / "rollouts.lsrl");
+  std::uint64_t flagged = 0;
+  for (const auto& e : scan.episodes) flagged += e.rejected && e.reward_nonfinite;
+  EXPECT_EQ(flagged, sum.counters.rejected_nonfinite);  // logged, not lost
+  EXPECT_NE(read_whole_file(dir / "events.log").find("non-finite reward"), std::string::npos);
+  // The policies stayed finite.
+  EXPECT_TRUE(read_policy_file(dir / "policy.lsps").policy.mean.allFinite());
+}
+
+TEST(Train, ASilentBusAtStartIsAClearErrorWithExitCode3) {
+  const fs::path dir = fresh_dir("silent");
+  const RigFactory silent = [](const Settings& s) {
+    TaskRig rig = make_arm_rig(s);
+    rig.bus = std::make_unique<SilentBus>();
+    return rig;
+  };
+  TrainOptions o;
+  o.settings = arm_settings(dir);
+  o.settings.rt.bus_timeout_s = 0.05;
+  o.quiet = true;
+  o.rig_factory = silent;
+  try {
+    train(o);
+    FAIL() << "training started on a silent bus";
+  } catch (const CommandError& e) {
+    EXPECT_EQ(e.exit_code, kExitBackend);
+    EXPECT_NE(std::string(e.what()).find("the bus is silent"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(cli({"train", "--task", "arm-ik", "--out", (dir / "cli").string(), "--set", "rt.bus_timeout_s=0.05"},
+                silent),
+            kExitBackend);
+}
+
+TEST(Train, BrokenInputGivesAClearMessageAndANonZeroExit) {
+  const fs::path dir = fresh_dir("bad");
+  fs::create_directories(dir);
+  write_file_atomically(dir / "broken.toml", "[run]\niterations = 3\ntask = \"arm-ik\n");
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(cli({"train", "--config", (dir / "broken.toml").string(), "--out", (dir / "r").string()}), kExitUsage);
+  std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("broken.toml:3"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir / "r" / "rollouts.lsrl"));
+
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(cli({"train", "--algorithm", "sgd", "--out", (dir / "r").string()}), kExitUsage);
+  err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("run.algorithm"), std::string::npos) << err;
+
+  EXPECT_EQ(cli({"train", "--resume", (dir / "nothing-here").string()}), kExitUsage);
+
+  // A policy for another robot size, and a damaged policy file.
+  PolicyFile wrong;
+  wrong.task = "arm-ik";
+  wrong.algorithm = "peppcer";
+  wrong.policy.mean = Eigen::MatrixXd::Zero(7, 19);
+  wrong.policy.projection = Eigen::MatrixXd::Zero(7, 5);
+  wrong.policy.variance = Eigen::VectorXd::Ones(7);
+  write_policy_file(dir / "seven.lsps", wrong);
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(cli({"play", "--task", "arm-ik", "--policy", (dir / "seven.lsps").string()}), kExitUsage);
+  err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("another robot size"), std::string::npos) << err;
+  std::string text = read_whole_file(dir / "seven.lsps");
+  text[text.size() / 2] = text[text.size() / 2] == '0' ? '1' : '0';
+  write_file_atomically(dir / "damaged.lsps", text);
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(cli({"play", "--task", "arm-ik", "--policy", (dir / "damaged.lsps").string()}), kExitUsage);
+  err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("checksum"), std::string::npos) << err;
+}
+
+TEST(Train, AnExistingRunIsNeverOverwrittenAndPlayRunsItsPolicy) {
+  const fs::path dir = fresh_dir("exists");
+  TrainOptions o;
+  o.settings = arm_settings(dir);
+  o.settings.run.iterations = 2;
+  o.quiet = true;
+  train(o);
+  const std::string log_before = read_whole_file(dir / "rollouts.lsrl");
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(cli({"train", "--task", "arm-ik", "--out", dir.string()}), kExitUsage);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("--resume"), std::string::npos) << err;
+  EXPECT_EQ(read_whole_file(dir / "rollouts.lsrl"), log_before);
+  // play: the mean policy's return equals the last evaluation of the run (same plant, same Θ).
+  PlayOptions po;
+  po.settings = load_settings_file(dir / "settings.toml");
+  po.policy = dir / "policy.lsps";
+  po.episodes = 2;
+  const PlayReport r = play(po);
+  ASSERT_EQ(r.returns.size(), 2u);
+  const auto scan = scan_rollout_log(dir / "rollouts.lsrl");
+  EXPECT_EQ(r.returns[0], scan.episodes.back().total_return());
+  EXPECT_EQ(r.returns[1], r.returns[0]);
+  EXPECT_EQ(r.rt.rt_heap_allocations, 0u);
+}
+
+TEST(Train, TheOfflineUpdateReproducesTheOnlineUpdateExactly) {
+  for (const std::string a : {"peppcer", "power-adaptive"}) {
+    SCOPED_TRACE(a);
+    const fs::path dir = fresh_dir("offline_" + a);
+    TrainOptions o;
+    o.settings = arm_settings(dir, a);
+    o.settings.run.iterations = 4;
+    o.quiet = true;
+    train(o);
+    const fs::path out = dir / "offline-3.lsps";
+    ASSERT_EQ(cli({"update", "--rollouts", (dir / "rollouts.lsrl").string(), "--policy",
+                   policy_path(dir, 2).string(), "--out", out.string()}),
+              0);
+    const PolicyFile online = read_policy_file(policy_path(dir, 3));
+    const PolicyFile offline = read_policy_file(out);
+    EXPECT_EQ(offline.version, 3u);
+    EXPECT_EQ((offline.policy.mean - online.policy.mean).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ((offline.policy.variance - online.policy.variance).cwiseAbs().maxCoeff(), 0.0);
+    if (a == "peppcer") {
+      EXPECT_EQ((offline.policy.projection - online.policy.projection).cwiseAbs().maxCoeff(), 0.0);
+    }
+    // And it differs from the policy it started from (an update happened).
+    EXPECT_GT((offline.policy.mean - read_policy_file(policy_path(dir, 2)).policy.mean).cwiseAbs().maxCoeff(), 0.0);
+  }
+}
+
+TEST(Train, TheSteadyClockLoopReportsWakeUpLatency) {
+  const fs::path dir = fresh_dir("steady");
+  TrainOptions o;
+  o.settings = arm_settings(dir);
+  o.settings.run.iterations = 2;
+  o.settings.run.rollouts_per_iteration = 4;
+  o.settings.arm.steps = 20;
+  o.settings.rt.clock = "steady";
+  o.settings.rt.control_rate_hz = 1000.0;
+  o.settings.rt.fifo_priority = 0;  // SCHED_FIFO is not ours to take in CI
+  o.quiet = true;
+  const RunSummary sum = train(o);
+  EXPECT_TRUE(sum.finished);
+  EXPECT_EQ(sum.rt.rt_heap_allocations, 0u);
+  EXPECT_GT(sum.rt.ticks, 11u * 20u);
+  EXPECT_GT(sum.rt.latency_max_ns, 0);  // real sleeps wake late by something
+  EXPECT_LE(sum.rt.latency_min_ns, sum.rt.latency_max_ns);
+  EXPECT_GE(sum.rt.latency_p999_us, sum.rt.latency_p99_us);
+  // Wall time >= ticks × period (a steady clock cannot run faster than real time).
+  EXPECT_GE(sum.wall_s, static_cast<double>(sum.rt.ticks) * 1e-3 * 0.99);
+}
