@@ -19,7 +19,9 @@ cmake --build "$build" -j"$jobs"
 #  - label vm: the SocketCAN bench boots its own Linux VM with vcan interfaces (tests/vm/); it is
 #    a stage of its own, not a user-mode emulation test.
 exclude_labels='vm'
-ctest --test-dir "$build" -j"$jobs" --output-on-failure --no-tests=error -LE "$exclude_labels"
+# One test at a time: some hal tests give a drive cycle a 20 ms wall-clock deadline, which qemu-user
+# meets alone but not always beside another emulated test on 2 busy cores.
+ctest --test-dir "$build" -j1 --output-on-failure --no-tests=error -LE "$exclude_labels"
 
 # The programs ctest ran are aarch64 executables (not host ones that slipped through).
 for exe in "$build"/tests/*/lsps_*_tests; do
