@@ -13,7 +13,9 @@ add_library(lsps_sim_nao STATIC
   src/nao_plant.cpp
   src/one_leg_stand.cpp
   src/plant_bus.cpp
-  src/filmstrip.cpp)
+  src/filmstrip.cpp
+  src/filmstrip_headless.cpp
+  src/filmstrip_visualizer.cpp)
 add_library(lsps::sim ALIAS lsps_sim_nao)
 set_target_properties(lsps_sim_nao PROPERTIES EXPORT_NAME sim)
 target_include_directories(lsps_sim_nao PUBLIC
@@ -45,3 +47,5 @@ function(lsps_sim_nao_internal target)
   target_compile_options(${target} PRIVATE -UNDEBUG)
   target_link_libraries(${target} PRIVATE SimTKsimbody SimTKmath SimTKcommon)
 endfunction()
+
+add_subdirectory(tools)

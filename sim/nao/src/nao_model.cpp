@@ -29,10 +29,11 @@ void decorate(MobilizedBody& mb, const std::string& link) {
     mb.addBodyDecoration(Vec3(0.05, 0.02, 0.06), DecorativeSphere(0.012).setColor(orange));
     mb.addBodyDecoration(Vec3(0.05, -0.02, 0.06), DecorativeSphere(0.012).setColor(orange));
   } else if (link == "LThigh" || link == "RThigh") {
-    mb.addBodyDecoration(Transform(Vec3(0.002, 0, -0.05)),
+    // DecorativeCylinder's axis is its y: turn it onto the link's z (the leg's length).
+    mb.addBodyDecoration(Transform(Rotation(Pi / 2, XAxis), Vec3(0.002, 0, -0.05)),
                          DecorativeCylinder(0.035, 0.05).setColor(grey));
   } else if (link == "LTibia" || link == "RTibia") {
-    mb.addBodyDecoration(Transform(Vec3(-0.004, 0, -0.055)),
+    mb.addBodyDecoration(Transform(Rotation(Pi / 2, XAxis), Vec3(-0.004, 0, -0.055)),
                          DecorativeCylinder(0.032, 0.05).setColor(grey));
   } else if (link == "l_ankle" || link == "r_ankle") {
     mb.addBodyDecoration(Vec3(0.025, link[0] == 'l' ? 0.0056 : -0.0056, -0.035),
@@ -145,6 +146,8 @@ void NaoSystem::build() {
   body_sphere("r_wrist", Vec3(0.045, 0, 0), 0.035);
   Force::Custom(forces, contact);
 
+  // The filmstrip shows the link shapes above, not Simbody's sketch of frames and joint lines.
+  matter.setShowDefaultGeometry(false);
   system.realizeTopology();
   state = system.getDefaultState();
   system.realizeModel(state);
