@@ -1,6 +1,11 @@
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 foreach(area rt hal learner sim)
+  string(TOUPPER ${area} AREA_UPPER)
+  # An area switched off (-DLSPS_BUILD_<AREA>=OFF) takes its benchmarks along.
+  if(DEFINED LSPS_BUILD_${AREA_UPPER} AND NOT LSPS_BUILD_${AREA_UPPER})
+    continue()
+  endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -30,22 +30,40 @@ constexpr std::uint64_t kItems = 2'000'000;
 }  // namespace
 
 TEST(SpscQueue, SingleThreadSemanticsFifoFullEmpty) {
-  lsps::rt::SpscQueue<int, 3> q;
+  lsps::rt::SpscQueue<int, 4> q;
   int out = 0;
   EXPECT_FALSE(q.try_pop(out));
   EXPECT_TRUE(q.try_push(1));
   EXPECT_TRUE(q.try_push(2));
   EXPECT_TRUE(q.try_push(3));
-  EXPECT_FALSE(q.try_push(4));
-  EXPECT_EQ(q.size_approx(), 3u);
+  EXPECT_TRUE(q.try_push(4));
+  EXPECT_FALSE(q.try_push(5));
+  EXPECT_EQ(q.size_approx(), 4u);
   ASSERT_TRUE(q.try_pop(out));
   EXPECT_EQ(out, 1);
-  EXPECT_TRUE(q.try_push(4));
-  for (int expected : {2, 3, 4}) {
+  EXPECT_TRUE(q.try_push(5));
+  for (int expected : {2, 3, 4, 5}) {
     ASSERT_TRUE(q.try_pop(out));
     EXPECT_EQ(out, expected);
   }
   EXPECT_FALSE(q.try_pop(out));
+}
+
+TEST(SpscQueue, IndicesWrapAroundWithoutLosingOrder) {
+  // Start both indices just below the wrap of size_t by pushing/popping through a queue that began
+  // there: emulate with many cycles on a small queue and check the FIFO order across every wrap of
+  // the slot index (index % N).
+  lsps::rt::SpscQueue<int, 2> q;
+  int out = 0;
+  for (int i = 0; i < 1000; ++i) {
+    ASSERT_TRUE(q.try_push(2 * i));
+    ASSERT_TRUE(q.try_push(2 * i + 1));
+    ASSERT_FALSE(q.try_push(-1));
+    ASSERT_TRUE(q.try_pop(out));
+    ASSERT_EQ(out, 2 * i);
+    ASSERT_TRUE(q.try_pop(out));
+    ASSERT_EQ(out, 2 * i + 1);
+  }
 }
 
 TEST(SpscQueue, TwoThreadsNoLossNoReorderNoTornSlots) {

@@ -90,7 +90,6 @@ class Executor {
     upper_.setZero(model.size.joints);
     // Largest change of the command per tick (+inf where there is no rate limit).
     max_step_ = model.velocity_max_rad_s * model.period_s;
-    theta_.setZero(model.size.joints, model.size.features);
     phase_ = Phase::kReturning;
     record_ = nullptr;
     step_ = 0;
@@ -155,7 +154,6 @@ class Executor {
         ++counters_.rollout_backpressure_ticks;
         return false;
       }
-      theta_ = params->theta;
       RolloutRecord<Cap>& r = *record_;
       r.size = params->size;
       r.episode_id = params->episode_id;
@@ -206,7 +204,8 @@ class Executor {
       phase_ = Phase::kReturning;
       return TickStatus::kEpisodeDone;
     }
-    action_.noalias() = theta_ * model_->features.row(step_).transpose();
+    // Θ is read from the record being written: one copy of it per episode, not two.
+    action_.noalias() = r.theta * model_->features.row(step_).transpose();
     // Whole-vector limits (vectorised): reject non-finite targets per joint, then the rate limit
     // around the previous command, then the position limits. Each clamp is counted.
     if (model_->action_mode == ActionMode::kIncrement) {
@@ -290,7 +289,6 @@ class Executor {
   ParamsChannel* params_in_ = nullptr;
   RolloutChannel* rollouts_out_ = nullptr;
   RolloutRecord<Cap>* record_ = nullptr;  // the claimed slot of the running episode
-  typename Cap::JointByFeature theta_;
   JointVector action_;
   JointVector target_;
   JointVector lower_, upper_;

@@ -6,7 +6,9 @@
 // consumer's acquire load of tail_ makes that write visible before it reads the slot. Symmetrically
 // the consumer releases a slot with a release store of head_, which the producer acquires before it
 // reuses the slot. Each index has one writer; each side caches the other's index so the common case
-// touches only its own cache line.
+// touches only its own cache line. Indices are size_t (32-bit atomics on 32-bit microcontrollers,
+// which have no 64-bit atomic instructions); they wrap, and with a power-of-two N the slot index
+// (index % N) stays continuous across the wrap.
 #pragma once
 
 #include <atomic>
@@ -17,7 +19,8 @@ namespace lsps::rt {
 
 template <class T, std::size_t N>
 class SpscQueue {
-  static_assert(N >= 1, "SpscQueue needs at least one slot");
+  static_assert(N >= 1 && (N & (N - 1)) == 0,
+                "SpscQueue: the slot count must be a power of two (indices wrap modulo 2^bits)");
 
  public:
   static constexpr std::size_t kCapacity = N;
@@ -25,7 +28,7 @@ class SpscQueue {
   // --- producer side -------------------------------------------------------------------------
   // A free slot to fill, or nullptr when the queue is full. Call publish() once it is filled.
   T* try_claim() noexcept {
-    const std::uint64_t tail = tail_.load(std::memory_order_relaxed);
+    const std::size_t tail = tail_.load(std::memory_order_relaxed);
     if (tail - head_cache_ >= N) {
       head_cache_ = head_.load(std::memory_order_acquire);
       if (tail - head_cache_ >= N) return nullptr;
@@ -47,7 +50,7 @@ class SpscQueue {
   // --- consumer side -------------------------------------------------------------------------
   // The oldest published slot, or nullptr when empty. Call release() when done with it.
   T* try_peek() noexcept {
-    const std::uint64_t head = head_.load(std::memory_order_relaxed);
+    const std::size_t head = head_.load(std::memory_order_relaxed);
     if (head == tail_cache_) {
       tail_cache_ = tail_.load(std::memory_order_acquire);
       if (head == tail_cache_) return nullptr;
@@ -73,10 +76,10 @@ class SpscQueue {
 
  private:
   static constexpr std::size_t kLine = 64;
-  alignas(kLine) std::atomic<std::uint64_t> head_{0};  // written by the consumer
-  std::uint64_t tail_cache_ = 0;                       // consumer's copy of tail_
-  alignas(kLine) std::atomic<std::uint64_t> tail_{0};  // written by the producer
-  std::uint64_t head_cache_ = 0;                       // producer's copy of head_
+  alignas(kLine) std::atomic<std::size_t> head_{0};  // written by the consumer
+  std::size_t tail_cache_ = 0;                       // consumer's copy of tail_
+  alignas(kLine) std::atomic<std::size_t> tail_{0};  // written by the producer
+  std::size_t head_cache_ = 0;                       // producer's copy of head_
   alignas(kLine) T slots_[N]{};
 };
 
