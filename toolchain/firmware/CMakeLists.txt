@@ -23,7 +23,7 @@ find_program(LSPS_ARM_SIZE arm-none-eabi-size REQUIRED)
 find_program(LSPS_ARM_NM arm-none-eabi-nm REQUIRED)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
-set(LSPS_FW_STEPS 4 CACHE STRING "T, steps per episode (the RAM-bound capacity, see README)")
+set(LSPS_FW_STEPS 8 CACHE STRING "T, steps per episode (the RAM-bound capacity, see README)")
 set(LSPS_FW_STACK_RESERVE 2048 CACHE STRING "Bytes of RAM reserved for the stack")
 set(LSPS_FW_TOLERANCE 1e-5 CACHE STRING "Allowed |chip - host| / max(1, |host|) per reported value")
 

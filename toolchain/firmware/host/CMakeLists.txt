@@ -8,7 +8,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(LSPS_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../../..)
 include(${LSPS_ROOT}/cmake/LspsWarnings.cmake)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-set(LSPS_FW_STEPS 4 CACHE STRING "T, steps per episode (must match the firmware)")
+set(LSPS_FW_STEPS 8 CACHE STRING "T, steps per episode (must match the firmware)")
 
 add_executable(lsps_fw_check fw_check.cpp)
 target_include_directories(lsps_fw_check PRIVATE ${LSPS_ROOT}/rt/include ${CMAKE_CURRENT_SOURCE_DIR}/..)
