@@ -105,14 +105,15 @@ struct Camera {
   SimTK::Vec3 eye, target;
 };
 
-// The robot (0.57 m tall) stands at the origin facing +x; the camera looks at its middle from
-// slightly above so that the floor shows.
+// The robot (0.57 m tall) stands at the origin facing +x; the camera, 1.75 m away with a 0.45 rad
+// field of view (0.79 m visible at the robot), looks at its middle from 3° above: the floor
+// shows, and a raised sole shows a gap against it. The robot fills ~3/4 of the frame's height.
 Camera camera_for(FilmstripView view) {
   const SimTK::Vec3 target(0.0, 0.0, 0.27);
-  double azimuth_rad = -0.45;  // from +x towards −y (the robot's right), about 25°
-  if (view == FilmstripView::kFront) azimuth_rad = 0.0;
+  double azimuth_rad = 0.0;  // from +x towards −y (the robot's right)
+  if (view == FilmstripView::kFrontQuarter) azimuth_rad = -0.45;
   if (view == FilmstripView::kSide) azimuth_rad = -SimTK::Pi / 2;
-  const double distance_m = 1.75, elevation_rad = 0.10;
+  const double distance_m = 1.75, elevation_rad = 0.05;
   const SimTK::Vec3 dir(std::cos(elevation_rad) * std::cos(azimuth_rad),
                         std::cos(elevation_rad) * std::sin(azimuth_rad), std::sin(elevation_rad));
   return {target + distance_m * dir, target};

@@ -52,12 +52,12 @@ int main(int argc, char** argv) {
   lsps::sim::FilmstripOptions o;
   o.mode = lsps::sim::FilmstripMode::kVisualizer;
   bool headless = false;
-  std::string view = "quarter", theta_csv;
+  std::string view = "front", theta_csv;
   app.add_option("-o,--output", o.output_png, "PNG to write")->required();
   app.add_option("--frames", o.frames, "key frames evenly spaced over the episode")
       ->check(CLI::Range(1, 24));
   app.add_option("--times", o.times_s, "key-frame times in s (replace --frames)")->delimiter(',');
-  app.add_option("--view", view, "camera: quarter, front, side")
+  app.add_option("--view", view, "camera: front (default), quarter, side")
       ->check(CLI::IsMember({"quarter", "front", "side"}));
   app.add_option("--width", o.frame_width_px, "frame width (px)")->check(CLI::Range(32, 1200));
   app.add_option("--height", o.frame_height_px, "frame height (px)")->check(CLI::Range(32, 1000));
@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
   app.add_flag("!--no-labels", o.time_labels, "no time labels under the frames");
   CLI11_PARSE(app, argc, argv);
   if (headless) o.mode = lsps::sim::FilmstripMode::kHeadless;
-  if (view == "front") o.view = lsps::sim::FilmstripView::kFront;
+  if (view == "quarter") o.view = lsps::sim::FilmstripView::kFrontQuarter;
   if (view == "side") o.view = lsps::sim::FilmstripView::kSide;
 
   try {

@@ -18,9 +18,9 @@ enum class FilmstripMode { kVisualizer, kHeadless };
 
 // Camera for kVisualizer (the robot faces +x, its left is +y).
 enum class FilmstripView {
-  kFrontQuarter,  // from the front, 25° to the robot's right: sees the roll and the lifted leg
-  kFront,         // straight from the front (the weight shift reads best)
-  kSide,          // from the robot's right (the leg lift reads best)
+  kFront,         // straight from the front: the weight shift and the raised right sole read best
+  kFrontQuarter,  // from the front, 25° to the robot's right: more depth, shows the knee bend
+  kSide,          // from the robot's right: hip and knee flexion of the lifted leg
 };
 
 struct FilmstripOptions {
@@ -32,7 +32,7 @@ struct FilmstripOptions {
   // Chosen key-frame times (s from the episode's start); when not empty they replace `frames`.
   // Each is rounded to the nearest control period and clamped to [0, T·period].
   std::vector<double> times_s;
-  FilmstripView view = FilmstripView::kFrontQuarter;
+  FilmstripView view = FilmstripView::kFront;
   bool time_labels = true;        // "t = 0.80 s" under each frame
   std::string display;            // kVisualizer: an X display to use (e.g. ":0"); "" = own Xvfb
   double render_timeout_s = 20.0; // kVisualizer: per frame, until two grabs agree
