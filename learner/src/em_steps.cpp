@@ -103,13 +103,13 @@ Result update_mean(const WeightedActions& d, const Eigen::MatrixXd& previous_mea
   // B = Φ diag(Σ_h q_ht / s_t) Φᵀ; A = Σ_h a_h diag(q_h / s) Φᵀ.
   const Eigen::VectorXd b_weight = step_weight_over_s(d, s);
   Eigen::MatrixXd b = d.features * b_weight.asDiagonal() * d.features.transpose();
-  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(joints, p);
-  Eigen::MatrixXd weighted_phi_t(d.features.cols(), p);  // diag(q_h / s) Φᵀ
-  for (std::size_t h = 0; h < d.actions.size(); ++h) {
-    const Eigen::VectorXd w = d.weights.row(static_cast<Eigen::Index>(h)).transpose().cwiseQuotient(s);
-    weighted_phi_t = w.asDiagonal() * d.features.transpose();
-    a.noalias() += d.actions[h] * weighted_phi_t;
-  }
+  // Φ is shared by all rollouts, so A = [Σ_h a_h diag(q_h / s)] Φᵀ: one product instead of H.
+  Eigen::MatrixXd weighted_actions = Eigen::MatrixXd::Zero(joints, d.features.cols());
+  const Eigen::RowVectorXd inv_s = s.cwiseInverse().transpose();
+  for (std::size_t h = 0; h < d.actions.size(); ++h)
+    weighted_actions.array() +=
+        d.actions[h].array().rowwise() * (d.weights.row(static_cast<Eigen::Index>(h)).cwiseProduct(inv_s)).array();
+  Eigen::MatrixXd a = weighted_actions * d.features.transpose();
   b = 0.5 * (b + b.transpose());
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(b, Eigen::EigenvaluesOnly);
   if (eig.info() != Eigen::Success) return Result::failure("mean step: eigen solver failed");

@@ -1,0 +1,97 @@
+// Learner update costs at the paper's Fig. 3 size: H = 30 rollouts, T = 50 steps, D = 20 joints,
+// P = 19 features, n = 5 latent dimensions (goal for one PePPcEr update: <= 0.5 ms).
+#include <benchmark/benchmark.h>
+
+#include "lsps/learner/cmaes_learner.hpp"
+#include "lsps/learner/peppcer.hpp"
+#include "lsps/learner/power.hpp"
+#include "lsps/learner/rt_bridge.hpp"
+#include "lsps/rt/features.hpp"
+
+namespace {
+using namespace lsps;
+
+constexpr int kH = 30, kT = 50, kD = 20, kP = 19, kN = 5;
+
+Eigen::MatrixXd fig3_features() {
+  rt::FeatureSettings fs;
+  fs.features = kP;
+  fs.steps = kT;
+  rt::FeatureTable<learner::Cap> table;
+  table.init(fs);
+  return learner::feature_matrix(table);
+}
+
+learner::RolloutBatch make_batch(learner::Learner& l, rt::Rng& rng, int h) {
+  learner::RolloutBatch b(static_cast<std::size_t>(h));
+  learner::EpisodeParams ep;
+  for (learner::Rollout& r : b) {
+    l.propose(rng, ep);
+    r.theta = ep.theta;
+    r.rewards = Eigen::VectorXd::NullaryExpr(kT, [&](Eigen::Index) { return rng.uniform01(); });
+  }
+  return b;
+}
+
+void BM_PeppcerUpdate(benchmark::State& state) {
+  const Eigen::MatrixXd phi = fig3_features();
+  learner::PeppcerOptions o;
+  o.noise = state.range(0) ? learner::NoiseModel::kDiagonal : learner::NoiseModel::kIsotropic;
+  o.common.weighting.transform = learner::RewardTransform::kExponential;
+  const learner::LatentPolicy init =
+      learner::random_initial_policy(Eigen::MatrixXd::Zero(kD, kP), kN, 0.01, 0.1, 1);
+  learner::Peppcer l(phi, init, o);
+  rt::Rng rng(2);
+  const learner::RolloutBatch b = make_batch(l, rng, kH);
+  for (auto _ : state) {
+    learner::Peppcer fresh(phi, init, o);  // same starting point every time
+    benchmark::DoNotOptimize(fresh.update(b));
+  }
+  state.SetLabel(state.range(0) ? "diagonal" : "isotropic");
+}
+BENCHMARK(BM_PeppcerUpdate)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// The constructor alone, to subtract from the number above.
+void BM_PeppcerConstruct(benchmark::State& state) {
+  const Eigen::MatrixXd phi = fig3_features();
+  const learner::LatentPolicy init =
+      learner::random_initial_policy(Eigen::MatrixXd::Zero(kD, kP), kN, 0.01, 0.1, 1);
+  for (auto _ : state) {
+    learner::Peppcer fresh(phi, init, learner::PeppcerOptions{});
+    benchmark::DoNotOptimize(fresh.version());
+  }
+}
+BENCHMARK(BM_PeppcerConstruct)->Unit(benchmark::kMicrosecond);
+
+void BM_PowerUpdate(benchmark::State& state) {
+  const Eigen::MatrixXd phi = fig3_features();
+  learner::PowerOptions o;
+  o.adaptive_variance = true;
+  o.common.weighting.transform = learner::RewardTransform::kExponential;
+  learner::Power l(phi, Eigen::MatrixXd::Zero(kD, kP), Eigen::VectorXd::Constant(kD, 0.01), o);
+  rt::Rng rng(3);
+  const learner::RolloutBatch b = make_batch(l, rng, kH);
+  for (auto _ : state) benchmark::DoNotOptimize(l.update(b));
+}
+BENCHMARK(BM_PowerUpdate)->Unit(benchmark::kMicrosecond);
+
+// One CMA-ES generation (λ = 30) on the 380 parameters of Fig. 3: ask + tell (amortised eigen).
+void BM_CmaesGeneration(benchmark::State& state) {
+  learner::CmaesOptions o;
+  o.sigma0 = 0.1;
+  o.lambda = kH;
+  o.separable = state.range(0) != 0;
+  learner::Cmaes es(Eigen::VectorXd::Zero(kD * kP), o);
+  rt::Rng rng(4);
+  for (auto _ : state) {
+    const Eigen::MatrixXd x = es.ask(rng);
+    const Eigen::VectorXd f = x.colwise().squaredNorm().transpose();
+    benchmark::DoNotOptimize(es.tell(x, f));
+  }
+  state.SetLabel(o.separable ? "separable" : "full");
+}
+BENCHMARK(BM_CmaesGeneration)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
