@@ -32,6 +32,7 @@ target_link_libraries(lsps_apps
           $<BUILD_INTERFACE:lsps_warnings>)
 if(TARGET lsps_hal)
   target_link_libraries(lsps_apps PUBLIC lsps_hal)
+  target_compile_definitions(lsps_apps PUBLIC LSPS_APPS_HAVE_HAL=1)
 else()
   target_include_directories(lsps_apps PUBLIC ${PROJECT_SOURCE_DIR}/hal/include)
 endif()

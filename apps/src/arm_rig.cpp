@@ -6,6 +6,11 @@
 #include "lsps/apps/rig.hpp"
 #include "lsps/hal/clock.hpp"
 #include "lsps/sim/circle_tracking.hpp"
+#ifdef LSPS_APPS_HAVE_HAL
+#include "lsps/hal/can/frame_socket.hpp"
+#include "lsps/hal/can/mit_codec.hpp"
+#include "lsps/hal/can/socketcan_bus.hpp"
+#endif
 
 namespace lsps::apps {
 namespace {
@@ -52,17 +57,87 @@ class ArmTask final : public RtTask {
     out[0] = sum_distance_m_;
     return 1;
   }
+  void set_gains(double kp, double kd) {
+    kp_ = kp;
+    kd_ = kd;
+  }
+  void fill_command(const JointVector& q_cmd_rad, hal::JointCommand& cmd) noexcept override {
+    RtTask::fill_command(q_cmd_rad, cmd);
+    for (int j = 0; j < cmd.joints; ++j) {
+      cmd.kp_Nm_per_rad[static_cast<std::size_t>(j)] = kp_;
+      cmd.kd_Nm_s_per_rad[static_cast<std::size_t>(j)] = kd_;
+    }
+  }
 
  private:
+  double kp_ = 0.0, kd_ = 0.0;
   sim::CircleTracking tracking_;
   double sum_distance_m_ = 0.0;
 };
 
 }  // namespace
 
+#ifdef LSPS_APPS_HAVE_HAL
+namespace {
+// The CAN side of a run: one raw socket and the MIT codec, owned by the rig (the bus refers to them).
+struct CanParts {
+  hal::can::RawCanSocket socket;
+  hal::can::MitCodec codec;
+};
+}  // namespace
+
+// arm-ik over SocketCAN: the drives (lsps-drive-emu's plant, or real ones) are the arm's joints,
+// node ids first_node_id … first_node_id + d − 1 on one interface; the reward is the planar arm's
+// forward kinematics of the measured joint angles. The arm returns to its start posture at the
+// velocity limit between episodes, as a real robot would (no plant reset).
+TaskRig make_arm_can_rig(const Settings& s) {
+  TaskRig rig;
+  const int d = s.arm.joints, t = s.arm.steps;
+  auto parts = std::make_shared<CanParts>();
+  if (!parts->socket.open(s.can.interface.c_str()))
+    throw std::runtime_error("cannot open CAN interface " + s.can.interface +
+                             " (does it exist and is it up? e.g. ip link add dev vcan0 type vcan && ip link set up vcan0)");
+  hal::can::MitCodecConfig cc;
+  cc.joints = d;
+  for (int j = 0; j < d; ++j) {
+    auto& jc = cc.joint[static_cast<std::size_t>(j)];
+    jc.address.interface = 0;
+    jc.address.node_id = static_cast<std::uint8_t>(s.can.first_node_id + j);
+    jc.address.reply_can_id = 0;
+  }
+  if (const char* err = parts->codec.configure(cc)) throw SettingsError(std::string("CAN joint map: ") + err);
+  auto bus = std::make_unique<hal::can::SocketCanBus>();
+  hal::can::SocketCanBusConfig bc;
+  bc.interfaces = 1;
+  hal::can::FrameTransport* transports[1] = {&parts->socket};
+  if (const char* err = bus->init(bc, parts->codec, transports))
+    throw std::runtime_error(std::string("SocketCAN bus: ") + err);
+  bus->send_special(hal::can::SpecialCommand::kEnable, -1);
+  hal::JointState scratch{};
+  bus->read(scratch, hal::monotonic_ns() + static_cast<std::int64_t>(s.rt.bus_timeout_s * 1e9));
+  rig.model = base_executor_model(s);
+  rig.model->action_mode = rt::ActionMode::kAbsolute;
+  rig.model->reset_mode = rt::ResetMode::kRampToStart;
+  rig.model->velocity_max_rad_s.setConstant(s.can.velocity_max_rad_s);
+  rig.shape = task_shape(s);
+  auto task = std::make_unique<ArmTask>(d, t);
+  task->set_gains(s.can.kp, s.can.kd);
+  rig.task = std::move(task);
+  rig.bus = std::move(bus);
+  rig.metric_names = {"sum_distance_m"};
+  rig.primary_metric = "sum_distance_m";
+  rig.lockstep = s.rt.clock != "steady";
+  rig.keepalive = parts;
+  return rig;
+}
+#endif
+
 TaskRig make_arm_rig(const Settings& s) {
+#ifdef LSPS_APPS_HAVE_HAL
+  if (s.run.backend == "can") return make_arm_can_rig(s);
+#endif
   if (s.run.backend != "sim")
-    throw SettingsError("task arm-ik runs on the in-process kinematic plant only (run.backend = \"sim\")");
+    throw SettingsError("task arm-ik: backend " + s.run.backend + " is not available in this build");
   TaskRig rig;
   const int d = s.arm.joints, t = s.arm.steps;
   rig.model = base_executor_model(s);

@@ -53,22 +53,27 @@ void write_curve_csv(const std::filesystem::path& dir, const std::vector<Iterati
 }
 
 bool plot_curve(const std::filesystem::path& csv, const std::filesystem::path& png, const std::string& title,
-                const std::vector<std::string>& metric_names, std::string& error) {
+                const std::vector<std::string>& metric_names, const std::string& primary_metric,
+                std::string& error) {
+  int metric_column = 0;  // gnuplot columns are 1-based; the metrics start at column 10
+  for (std::size_t i = 0; i < metric_names.size(); ++i)
+    if (metric_names[i] == primary_metric) metric_column = 10 + static_cast<int>(i);
+  const bool lower = metric_column > 0;
   const std::filesystem::path script = png.string() + ".gp";
   {
     std::ofstream gp(script);
-    gp << "set terminal pngcairo size 900," << (metric_names.empty() ? 450 : 800) << " font 'sans,10'\n"
+    gp << "set terminal pngcairo size 900," << (lower ? 800 : 450) << " font 'sans,10' noenhanced\n"
        << "set output '" << png.string() << "'\n"
        << "set datafile separator ','\nset datafile missing 'nan'\nset grid\nset key bottom right\n"
        << "set xlabel 'rollouts'\n";
-    if (!metric_names.empty()) gp << "set multiplot layout 2,1 title '" << title << "'\n";
+    if (lower) gp << "set multiplot layout 2,1 title '" << title << "'\n";
     else gp << "set title '" << title << "'\n";
     gp << "set ylabel 'return'\n"
        << "plot '" << csv.string() << "' using 2:4 with linespoints pt 7 ps 0.4 title 'mean policy (evaluation)', "
        << "'' using 2:5 with lines title 'batch mean', '' using 2:7 with lines dt 2 title 'best so far'\n";
-    if (!metric_names.empty()) {
-      gp << "set ylabel '" << metric_names[0] << "'\nset key top right\n"
-         << "plot '" << csv.string() << "' using 2:10 with linespoints pt 7 ps 0.4 title '" << metric_names[0]
+    if (lower) {
+      gp << "set ylabel '" << primary_metric << "'\nset key top left\n"
+         << "plot '" << csv.string() << "' using 2:" << metric_column << " with linespoints pt 7 ps 0.4 title '" << primary_metric
          << " (mean policy)'\n"
          << "unset multiplot\n";
     }

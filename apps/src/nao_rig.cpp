@@ -20,7 +20,9 @@
 #include "lsps/hal/clock.hpp"
 #include "lsps/rt/spsc_queue.hpp"
 #include "lsps/sim/nao_plant.hpp"
+#include "lsps/sim/filmstrip.hpp"
 #include "lsps/sim/one_leg_stand.hpp"
+#include "lsps/sim/plant_bus.hpp"
 
 namespace lsps::apps {
 namespace {
@@ -182,19 +184,52 @@ class NaoPlantBus final : public hal::JointBus {
   bool reset_pending_ = false;
 };
 
+// What the task needs from the plant beyond the joint bus: the task sensors and the episode reset.
+class PlantAccess {
+ public:
+  virtual ~PlantAccess() = default;
+  virtual void refresh() noexcept {}  // once per tick, after the bus read
+  virtual const sim::NaoSensors& sensors() const noexcept = 0;
+  virtual void request_reset() noexcept = 0;
+};
+
+class OwnBusAccess final : public PlantAccess {
+ public:
+  explicit OwnBusAccess(NaoPlantBus& bus) : bus_(bus) {}
+  const sim::NaoSensors& sensors() const noexcept override { return bus_.sensors(); }
+  void request_reset() noexcept override { bus_.request_reset(); }
+
+ private:
+  NaoPlantBus& bus_;
+};
+
+class SimPlantBusAccess final : public PlantAccess {
+ public:
+  explicit SimPlantBusAccess(sim::PlantBus& bus) : bus_(bus) {}
+  void refresh() noexcept override { bus_.read_task_sensors(sensors_); }
+  const sim::NaoSensors& sensors() const noexcept override { return sensors_; }
+  void request_reset() noexcept override { bus_.request_reset(); }
+
+ private:
+  sim::PlantBus& bus_;
+  sim::NaoSensors sensors_{};
+};
+
 class NaoStandTask final : public RtTask {
  public:
-  NaoStandTask(NaoPlantBus& bus, const sim::OneLegStandReward& reward, const sim::NaoGains& gains,
+  NaoStandTask(std::unique_ptr<PlantAccess> plant, const sim::OneLegStandReward& reward, const sim::NaoGains& gains,
                double standinit_head_m)
-      : bus_(bus), reward_(reward), gains_(gains), standinit_head_m_(standinit_head_m) {}
+      : plant_(std::move(plant)), reward_(reward), gains_(gains), standinit_head_m_(standinit_head_m) {}
+
+  void observe(const hal::JointState&) noexcept override { plant_->refresh(); }
 
   double step_reward(int t, const JointVector&, const JointVector&) noexcept override {
-    const double head = bus_.sensors().head_height_m;
+    const double head = plant_->sensors().head_height_m;
     min_head_m_ = t == 0 ? head : std::min(min_head_m_, head);
     return 0.0;  // episodic task: everything is in the terminal reward (paper eq. 25)
   }
   double terminal_reward(const JointVector&) noexcept override {
-    const sim::NaoSensors& s = bus_.sensors();
+    const sim::NaoSensors& s = plant_->sensors();
     last_ = s;
     min_head_m_ = std::min(min_head_m_, s.head_height_m);
     return reward_(s);
@@ -223,10 +258,10 @@ class NaoStandTask final : public RtTask {
       cmd.torque_ff_Nm[k] = 0.0;
     }
   }
-  void episode_started() noexcept override { bus_.request_reset(); }
+  void episode_started() noexcept override { plant_->request_reset(); }
 
  private:
-  NaoPlantBus& bus_;
+  std::unique_ptr<PlantAccess> plant_;
   sim::OneLegStandReward reward_;
   sim::NaoGains gains_;
   double standinit_head_m_;
@@ -241,6 +276,7 @@ sim::OneLegStandReward nao_reward(const Settings& s) {
   if (s.nao.alpha > 0.0) r.alpha_per_m = s.nao.alpha;
   if (s.nao.beta > 0.0) r.beta_per_m = s.nao.beta;
   if (s.nao.gamma > 0.0) r.gamma_per_m = s.nao.gamma;
+  if (s.nao.right_foot_max_m > 0.0) r.right_foot_max_m = s.nao.right_foot_max_m;
   return r;
 }
 
@@ -248,10 +284,12 @@ TaskRig make_nao_sim_rig(const Settings& s) {
   TaskRig rig;
   sim::NaoPlantConfig pc;
   pc.control_period_s = 1.0 / s.rt.control_rate_hz;
+  // The plant's constants (limits, gains, the StandInit head height) from a plant of the same
+  // configuration; the bus's plant runs in its own thread.
   auto plant = std::make_shared<PlantThread>(pc);
   rig.model = base_executor_model(s);
   rig.model->action_mode = rt::ActionMode::kIncrement;  // the change of the joint angles (the paper)
-  rig.model->reset_mode = rt::ResetMode::kJumpToStart;  // the plant resets itself between episodes
+  rig.model->reset_mode = rt::ResetMode::kJumpToStart;  // the plant resets itself at each episode start
   for (int j = 0; j < sim::kNaoJoints; ++j) {
     const auto k = static_cast<std::size_t>(j);
     rig.model->position_min_rad(j) = plant->lower[k];
@@ -262,13 +300,43 @@ TaskRig make_nao_sim_rig(const Settings& s) {
   if (const rt::Status st = rig.model->validate(); !rt::ok(st))
     throw std::runtime_error(std::string("NAO executor model: ") + rt::to_string(st));
   rig.shape = task_shape(s);
-  auto bus = std::make_unique<NaoPlantBus>(*plant);
-  rig.task = std::make_unique<NaoStandTask>(*bus, nao_reward(s), plant->gains, plant->standinit_head_m);
-  rig.bus = std::move(bus);
+  const sim::NaoGains gains = plant->gains;
+  const double head0 = plant->standinit_head_m;
+  if (s.nao.plant_bus == "sim") {
+    // sim's own PlantBus (spins, then yields, while it waits).
+    sim::PlantBusConfig bc;
+    bc.mode = s.rt.clock == "steady" ? sim::PlantBusMode::kPaced : sim::PlantBusMode::kLockstep;
+    bc.plant = pc;
+    bc.lockstep_timeout_ns = static_cast<std::int64_t>(s.rt.bus_timeout_s * 1e9);
+    auto bus = std::make_unique<sim::PlantBus>(bc);
+    rig.task = std::make_unique<NaoStandTask>(std::make_unique<SimPlantBusAccess>(*bus), nao_reward(s), gains, head0);
+    rig.bus = std::move(bus);
+    plant.reset();
+  } else {
+    if (s.rt.clock == "steady")
+      throw SettingsError("nao.plant_bus = \"apps\" runs in lockstep only: use rt.clock = \"virtual\", or nao.plant_bus = \"sim\"");
+    auto bus = std::make_unique<NaoPlantBus>(*plant);
+    rig.task = std::make_unique<NaoStandTask>(std::make_unique<OwnBusAccess>(*bus), nao_reward(s), gains, head0);
+    rig.bus = std::move(bus);
+    rig.keepalive = plant;
+  }
   rig.metric_names = nao_metric_names();
   rig.primary_metric = "right_foot_min_m";
-  rig.lockstep = true;
-  rig.keepalive = plant;
+  rig.lockstep = s.rt.clock != "steady";
+  const std::string mode = s.nao.filmstrip_mode;
+  rig.filmstrip = [s, pc, mode](const Eigen::MatrixXd& theta, const std::string& png) {
+    sim::OneLegStandSettings ols;
+    ols.steps = task_steps(s);
+    ols.features = s.policy.features;
+    ols.reward = nao_reward(s);
+    sim::OneLegStandRunner runner(ols, pc);
+    sim::FilmstripOptions fo;
+    fo.mode = mode == "visualizer" ? sim::FilmstripMode::kVisualizer : sim::FilmstripMode::kHeadless;
+    fo.output_png = png;
+    sim::NaoTheta th = theta;
+    const sim::FilmstripResult r = sim::write_filmstrip(runner, th, fo);
+    if (!r.ok) throw std::runtime_error(r.message);
+  };
   return rig;
 }
 

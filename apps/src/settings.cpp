@@ -58,10 +58,16 @@ std::vector<Field> fields(Settings& s) {
       {"nao", "episode_s", &s.nao.episode_s, "episode length"},
       {"nao", "alpha", &s.nao.alpha, "reward weight of the head height (<= 0: task default)"},
       {"nao", "beta", &s.nao.beta, "reward weight of the right foot height (<= 0: task default)"},
+      {"nao", "right_foot_max_m", &s.nao.right_foot_max_m, "reward clip of the right-foot clearance (<= 0: task default)"},
       {"nao", "gamma", &s.nao.gamma, "reward weight of the left foot height (<= 0: task default)"},
       {"nao", "filmstrip", &s.nao.filmstrip, "PNG filmstrip of the final mean policy (\"\" = none)"},
+      {"nao", "filmstrip_mode", &s.nao.filmstrip_mode, "headless | visualizer"},
+      {"nao", "plant_bus", &s.nao.plant_bus, "apps (futex lockstep) | sim (sim::PlantBus)"},
       {"can", "interface", &s.can.interface, "SocketCAN interface"},
       {"can", "first_node_id", &s.can.first_node_id, "CAN node id of joint 0"},
+      {"can", "kp", &s.can.kp, "MIT kp sent with every command [N m/rad]"},
+      {"can", "kd", &s.can.kd, "MIT kd sent with every command [N m s/rad]"},
+      {"can", "velocity_max_rad_s", &s.can.velocity_max_rad_s, "executor rate limit on CAN"},
   };
 }
 
@@ -254,7 +260,11 @@ void validate(const Settings& s) {
   require(s.arm.joints >= 2 && s.arm.joints <= 32, "setting arm.joints must be in 2..32");
   require(s.arm.steps >= 2 && s.arm.steps <= 512, "setting arm.steps must be in 2..512");
   require(s.nao.episode_s > 0.0, "setting nao.episode_s must be > 0");
-  require(s.can.first_node_id >= 0, "setting can.first_node_id must be >= 0");
+  require_choice("nao.filmstrip_mode", s.nao.filmstrip_mode, "headless", "visualizer");
+  require_choice("nao.plant_bus", s.nao.plant_bus, "apps", "sim");
+  require(s.can.first_node_id >= 1 && s.can.first_node_id <= 255, "setting can.first_node_id must be in 1..255");
+  require(s.can.kp >= 0.0 && s.can.kd >= 0.0, "settings can.kp and can.kd must be >= 0");
+  require(s.can.velocity_max_rad_s > 0.0, "setting can.velocity_max_rad_s must be > 0");
 }
 
 std::string to_toml(const Settings& s_in) {

@@ -344,9 +344,8 @@ RunSummary train(const TrainOptions& opt) {
   fill_results(sum, *session, rig);
   write_curve_csv(dir, session->history(), rig.metric_names);
   std::string plot_error;
-  if (!plot_curve(dir / "curve.csv", dir / "curve.png", s.run.task + " / " + s.run.algorithm,
-                  rig.primary_metric.empty() ? std::vector<std::string>{} : std::vector<std::string>{rig.primary_metric},
-                  plot_error))
+  if (!plot_curve(dir / "curve.csv", dir / "curve.png", s.run.task + " / " + s.run.algorithm, rig.metric_names,
+                  rig.primary_metric, plot_error))
     progress.message("lsps: warning: no curve.png: " + plot_error);
   if (!learner_error.empty()) {
     events.line("run failed: " + learner_error);

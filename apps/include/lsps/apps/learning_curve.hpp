@@ -1,5 +1,5 @@
 // The learning curve of a run: curve.csv (one row per evaluated policy: after 0, 1, … updates) and
-// curve.png drawn by gnuplot (the evaluation return, the batch mean return and the task's first
+// curve.png drawn by gnuplot (the evaluation return, the batch mean return and the task's primary
 // metric over the rollouts spent).
 #pragma once
 
@@ -20,6 +20,7 @@ void write_curve_csv(const std::filesystem::path& dir, const std::vector<Iterati
 // Runs gnuplot on `csv` to draw `png`. Returns false (and why in `error`) when gnuplot is missing
 // or fails; the CSV is the record, the plot a convenience.
 bool plot_curve(const std::filesystem::path& csv, const std::filesystem::path& png, const std::string& title,
-                const std::vector<std::string>& metric_names, std::string& error);
+                const std::vector<std::string>& metric_names, const std::string& primary_metric,
+                std::string& error);
 
 }  // namespace lsps::apps

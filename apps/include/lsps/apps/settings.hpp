@@ -62,12 +62,18 @@ struct NaoSettings {
   double alpha = 0.0;      // reward weights (<= 0: the task's documented default)
   double beta = 0.0;
   double gamma = 0.0;
+  double right_foot_max_m = 0.0;  // clip of the right-foot clearance in the reward (<= 0: task default)
   std::string filmstrip = "";  // "": none; else a PNG written after training (mean policy)
+  std::string filmstrip_mode = "headless";  // headless (gnuplot stick figures) | visualizer (Simbody, Xvfb)
+  std::string plant_bus = "apps";  // apps (futex lockstep mailboxes) | sim (sim::PlantBus)
 };
 
 struct CanSettings {
   std::string interface = "vcan0";
   int first_node_id = 1;
+  double kp = 20.0;                   // MIT-mode gains sent with every command (arm-ik over CAN)
+  double kd = 0.5;
+  double velocity_max_rad_s = 10.0;   // executor rate limit (also the return to the start posture)
 };
 
 struct Settings {
