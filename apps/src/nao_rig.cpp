@@ -215,6 +215,41 @@ class SimPlantBusAccess final : public PlantAccess {
   sim::NaoSensors sensors_{};
 };
 
+// sim::PlantBus in lockstep answers a read() only for a command written since the last read (a
+// second read without a write waits for the deadline). The RT loop reads once at start (the
+// silent-bus check) and then once more before its first write: this wrapper answers such a read
+// with the last state instead of a timeout.
+class LockstepReadOnce final : public hal::JointBus {
+ public:
+  explicit LockstepReadOnce(std::unique_ptr<sim::PlantBus> inner) : inner_(std::move(inner)) {}
+  int joints() const noexcept override { return inner_->joints(); }
+  hal::BusStatus write(const hal::JointCommand& cmd) noexcept override {
+    const hal::BusStatus st = inner_->write(cmd);
+    if (st == hal::BusStatus::kOk) written_ = true;
+    return st;
+  }
+  hal::BusStatus read(hal::JointState& state, std::int64_t deadline_ns) noexcept override {
+    if (!written_ && have_state_) {
+      state = last_;
+      return hal::BusStatus::kOk;
+    }
+    const hal::BusStatus st = inner_->read(state, deadline_ns);
+    if (st == hal::BusStatus::kOk || st == hal::BusStatus::kPartial) {
+      last_ = state;
+      have_state_ = true;
+    }
+    written_ = false;
+    return st;
+  }
+  sim::PlantBus& inner() noexcept { return *inner_; }
+
+ private:
+  std::unique_ptr<sim::PlantBus> inner_;
+  hal::JointState last_{};
+  bool written_ = false;
+  bool have_state_ = false;
+};
+
 class NaoStandTask final : public RtTask {
  public:
   NaoStandTask(std::unique_ptr<PlantAccess> plant, const sim::OneLegStandReward& reward, const sim::NaoGains& gains,
@@ -309,8 +344,10 @@ TaskRig make_nao_sim_rig(const Settings& s) {
     bc.plant = pc;
     bc.lockstep_timeout_ns = static_cast<std::int64_t>(s.rt.bus_timeout_s * 1e9);
     auto bus = std::make_unique<sim::PlantBus>(bc);
-    rig.task = std::make_unique<NaoStandTask>(std::make_unique<SimPlantBusAccess>(*bus), nao_reward(s), gains, head0);
-    rig.bus = std::move(bus);
+    sim::PlantBus& inner = *bus;
+    auto wrapped = std::make_unique<LockstepReadOnce>(std::move(bus));
+    rig.task = std::make_unique<NaoStandTask>(std::make_unique<SimPlantBusAccess>(inner), nao_reward(s), gains, head0);
+    rig.bus = std::move(wrapped);
     plant.reset();
   } else {
     if (s.rt.clock == "steady")

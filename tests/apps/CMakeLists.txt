@@ -12,3 +12,8 @@ lsps_add_gtest(lsps_apps_run_tests
 target_compile_definitions(lsps_apps_run_tests PRIVATE LSPS_BINARY="$<TARGET_FILE:lsps>")
 add_dependencies(lsps_apps_run_tests lsps)
 add_dependencies(lsps_tsan_tests lsps_apps_run_tests)
+
+# nao-stand on the Simbody plant (only when sim/nao is built).
+if(TARGET lsps_sim_nao)
+  lsps_add_gtest(lsps_apps_nao_tests SOURCES test_nao.cpp LIBS lsps_apps TIMEOUT 600)
+endif()

@@ -1,0 +1,105 @@
+// nao-stand through the whole RT path: the Simbody NAO in its own thread behind a lockstep
+// JointBus, the executor in increment mode from StandInit, the one-leg-stand reward at the end.
+// Short episodes keep it fast; the checks are physics and bookkeeping, not learning.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "lsps/apps/atomic_file.hpp"
+#include "lsps/apps/commands.hpp"
+#include "lsps/apps/rollout_log.hpp"
+#include "lsps/apps/train.hpp"
+#include "lsps/sim/nao_joints.hpp"
+
+namespace fs = std::filesystem;
+using namespace lsps::apps;
+
+namespace {
+
+Settings nao_settings(const fs::path& out, const std::string& plant_bus) {
+  Settings s;
+  s.run.task = "nao-stand";
+  s.run.algorithm = "peppcer-diag";
+  s.run.iterations = 1;
+  s.run.rollouts_per_iteration = 3;
+  s.run.output = out.string();
+  s.policy.features = 4;
+  s.policy.latent = 2;
+  s.policy.initial_variance = 1e-6;
+  s.policy.w_scale = 0.001;
+  s.learner.weighting = "return";
+  s.nao.episode_s = 0.3;
+  s.nao.plant_bus = plant_bus;
+  s.rt.bus_timeout_s = 5.0;  // the lockstep wall-clock deadline per step (ASan on a loaded machine)
+  return s;
+}
+
+}  // namespace
+
+TEST(NaoStand, TrainsThroughTheRtLoopOnTheSimulatedPlantWithoutRtAllocations) {
+  for (const std::string bus : {"apps", "sim"}) {
+    SCOPED_TRACE("plant bus " + bus);
+    const fs::path dir = fs::temp_directory_path() / ("lsps_nao_" + bus + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    TrainOptions o;
+    o.settings = nao_settings(dir, bus);
+    o.quiet = true;
+    const RunSummary sum = train(o);
+    EXPECT_TRUE(sum.finished);
+    EXPECT_EQ(sum.rt.rt_heap_allocations, 0u);  // Simbody allocates, but on the plant's thread
+    EXPECT_EQ(sum.rt.bus_timeouts, 0u);
+    EXPECT_EQ(sum.rt.episodes_completed, 5u);  // eval, 3 samples, eval
+    const RolloutLogScan scan = scan_rollout_log(dir / "rollouts.lsrl");
+    ASSERT_EQ(scan.episodes.size(), 5u);
+    const LoggedEpisode& first = scan.episodes[0];  // the mean policy: Θ = 0, hold StandInit
+    ASSERT_EQ(first.kind, EpisodeKind::kEvaluation);
+    EXPECT_EQ(first.q_cmd_rad.rows(), 30);
+    for (int j = 0; j < 25; ++j) EXPECT_EQ(first.q_cmd_rad(29, j), lsps::sim::kStandInit[static_cast<std::size_t>(j)]);
+    // Standing still: the head stays at the StandInit height, both feet on the floor.
+    EXPECT_NEAR(first.metric("head_fraction"), 1.0, 0.01);
+    EXPECT_LT(first.metric("right_foot_min_m"), 0.005);
+    EXPECT_GT(first.metric("head_height_m"), 0.40);
+    EXPECT_LT(first.metric("head_height_m"), 0.47);
+    // The measured joints follow the commands (servo tracking within a few degrees at StandInit).
+    EXPECT_LT((first.q_meas_rad.row(29) - first.q_cmd_rad.row(29)).cwiseAbs().maxCoeff(), 0.1);
+    // The terminal reward is the task's R <= 1 and positive.
+    EXPECT_GT(first.terminal_reward, 0.0);
+    EXPECT_LE(first.terminal_reward, 1.0);
+    // Samples explore: their Θ differ from the mean and from each other.
+    EXPECT_GT(scan.episodes[1].theta.cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_GT((scan.episodes[1].theta - scan.episodes[2].theta).cwiseAbs().maxCoeff(), 0.0);
+  }
+}
+
+TEST(NaoStand, SimulatedRunsAreBitReproducibleAndPlayMatchesTheLastEvaluation) {
+  const fs::path base = fs::temp_directory_path() / ("lsps_nao_repro_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  for (const char* name : {"a", "b"}) {
+    TrainOptions o;
+    o.settings = nao_settings(base / name, "apps");
+    o.quiet = true;
+    train(o);
+  }
+  EXPECT_EQ(read_whole_file(base / "a" / "policy.lsps"), read_whole_file(base / "b" / "policy.lsps"));
+  const RolloutLogScan a = scan_rollout_log(base / "a" / "rollouts.lsrl");
+  const RolloutLogScan b = scan_rollout_log(base / "b" / "rollouts.lsrl");
+  ASSERT_EQ(a.episodes.size(), b.episodes.size());
+  // Row 0 of q_meas is measured in the tick the episode began, before the plant's reset to the
+  // saved StandInit state (it depends on how long the executor held); every later row is the
+  // episode's own, and must be bit-identical.
+  for (std::size_t i = 0; i < a.episodes.size(); ++i) {
+    const auto& qa = a.episodes[i].q_meas_rad;
+    const auto& qb = b.episodes[i].q_meas_rad;
+    ASSERT_EQ(qa.rows(), qb.rows());
+    EXPECT_EQ(qa.bottomRows(qa.rows() - 1), qb.bottomRows(qb.rows() - 1)) << "episode " << i;
+    EXPECT_EQ(a.episodes[i].terminal_reward, b.episodes[i].terminal_reward) << "episode " << i;
+    EXPECT_EQ(a.episodes[i].metrics, b.episodes[i].metrics) << "episode " << i;
+  }
+  PlayOptions po;
+  po.settings = load_settings_file(base / "a" / "settings.toml");
+  po.policy = base / "a" / "policy.lsps";
+  const PlayReport r = play(po);
+  ASSERT_EQ(r.returns.size(), 1u);
+  EXPECT_EQ(r.returns[0], a.episodes.back().total_return());
+  EXPECT_EQ(r.rt.rt_heap_allocations, 0u);
+}
