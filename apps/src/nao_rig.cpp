@@ -10,6 +10,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <atomic>
 #include <cmath>
 #include <exception>
@@ -371,7 +372,14 @@ TaskRig make_nao_sim_rig(const Settings& s) {
     fo.mode = mode == "visualizer" ? sim::FilmstripMode::kVisualizer : sim::FilmstripMode::kHeadless;
     fo.output_png = png;
     sim::NaoTheta th = theta;
-    const sim::FilmstripResult r = sim::write_filmstrip(runner, th, fo);
+    sim::FilmstripResult r = sim::write_filmstrip(runner, th, fo);
+    if (!r.ok && fo.mode == sim::FilmstripMode::kVisualizer) {
+      // No X server / visualizer here: the headless stick figures instead of nothing.
+      std::fprintf(stderr, "lsps: warning: visualizer filmstrip failed (%s); drawing the headless one\n",
+                   r.message.c_str());
+      fo.mode = sim::FilmstripMode::kHeadless;
+      r = sim::write_filmstrip(runner, th, fo);
+    }
     if (!r.ok) throw std::runtime_error(r.message);
   };
   return rig;
