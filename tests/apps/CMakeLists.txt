@@ -15,5 +15,6 @@ add_dependencies(lsps_tsan_tests lsps_apps_run_tests)
 
 # nao-stand on the Simbody plant (only when sim/nao is built).
 if(TARGET lsps_sim_nao)
-  lsps_add_gtest(lsps_apps_nao_tests SOURCES test_nao.cpp LIBS lsps_apps TIMEOUT 600)
+  lsps_add_gtest(lsps_apps_nao_tests SOURCES test_nao.cpp LIBS lsps_apps LABELS tsan TIMEOUT 600)
+  add_dependencies(lsps_tsan_tests lsps_apps_nao_tests)
 endif()
