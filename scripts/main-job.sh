@@ -1,12 +1,21 @@
 #!/usr/bin/env bash
-# The main job (README command 1): build lsps optimised and run the learning run in simulation.
-# Until the learning parts land this is the real-time core's demo: the executor in its 1 kHz loop
-# for a few seconds, printing wake-up latency statistics beside cyclictest's.
+# The main job (README command 1): build lsps optimised, then train nao-stand with PePPcEr on the
+# Simbody NAO in simulation — the RT loop (executor, lockstep virtual clock, allocation probe armed)
+# against the plant behind the JointBus, and the learner thread doing the EM updates between
+# episodes — from StandInit without demonstrations, 30 iterations × 20 rollouts. The run folder gets
+# the settings, the rollout log, every policy, curve.csv/curve.png, summary.txt/json and a filmstrip.
+#   bash scripts/main-job.sh [OUT_DIR=runs/main]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-runs/main}
-mkdir -p "$out"
+if [ -e "$out" ]; then
+  echo "main-job: $out exists; resume it with: build/release/apps/lsps train --resume $out" >&2
+  exit 2
+fi
 cmake --preset release >/dev/null
-cmake --build --preset release -j"$(nproc)" --target lsps_bench_latency
-./build/release/bench/rt/lsps_bench_latency 5 | tee "$out/latency.txt"
-echo "results in $out"
+cmake --build --preset release -j"$(nproc)" --target lsps
+start=$(date +%s)
+./build/release/apps/lsps train --config apps/configs/nao-stand.toml --out "$out"
+echo "main-job: trained in $(( $(date +%s) - start )) s; results in $out:"
+ls "$out"
+cat "$out/summary.txt" 2>/dev/null || true

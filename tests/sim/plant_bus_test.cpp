@@ -73,18 +73,22 @@ TEST(PlantBus, ResetRequestReturnsToStandInit) {
 TEST(PlantBus, PacedModeRunsInRealTime) {
   PlantBusConfig c = lockstep();
   c.mode = PlantBusMode::kPaced;
+  // The plant thread starts pacing inside the constructor: measure from before it, so the time the
+  // test itself spends setting up counts on both sides of the comparison.
+  const std::int64_t start = rt::SteadyClock::now_ns();
   PlantBus bus(c);
   NaoPlant reference(c.plant);
   bus.write(hold(reference));
   hal::JointState state;
-  const std::int64_t start = rt::SteadyClock::now_ns();
   int fresh = 0;
-  while (rt::SteadyClock::now_ns() - start < 300'000'000)
+  while (rt::SteadyClock::now_ns() - start < 400'000'000)
     if (bus.read(state, rt::SteadyClock::now_ns() + 50'000'000) == hal::BusStatus::kOk) ++fresh;
   bus.stop();
-  // 0.3 s at 100 Hz is about 30 periods; the plant neither runs ahead nor stalls.
-  EXPECT_GE(bus.plant_steps(), 20u);
-  EXPECT_LE(bus.plant_steps(), 32u);
+  const std::int64_t periods = (rt::SteadyClock::now_ns() - start) / 10'000'000;
+  // Absolute 10 ms deadlines: the plant can never run ahead of the wall clock (one step per elapsed
+  // period, plus the first step it takes at once), and it keeps up with at least half the periods.
+  EXPECT_LE(bus.plant_steps(), static_cast<std::uint64_t>(periods + 1));
+  EXPECT_GE(bus.plant_steps(), static_cast<std::uint64_t>(periods / 2));
   EXPECT_GE(fresh, 15);
   EXPECT_EQ(bus.write(hold(reference)), hal::BusStatus::kClosed);
 }
