@@ -338,6 +338,7 @@ RunSummary train(const TrainOptions& opt) {
   progress.finish();
 
   sum.rt = rt_report;
+  if (rig.bus_counters) sum.bus_counters = rig.bus_counters();
   sum.wall_s = steady_s() - t0;
   sum.run_wall_s = prior_wall_s + sum.wall_s;
   sum.finished = session->done() && learner_error.empty();

@@ -7,3 +7,14 @@ if(TARGET lsps_hal_vcan_tests AND TARGET lsps-drive-emu)
             --timeout 200 -- $<TARGET_FILE:lsps_hal_vcan_tests>)
   set_tests_properties(hal_vcan_vm PROPERTIES LABELS vm TIMEOUT 280 RUN_SERIAL TRUE)
 endif()
+
+# The HIL training test of issue 6: a short `lsps train` of arm-ik with the can backend against
+# lsps-drive-emu (lockstep) on vcan0 in the VM; host-side checks that the curve rises and that no
+# frame was lost (check-hil-arm.py). Small on purpose (10 joints, T = 30, 8 rollouts x 12 updates).
+if(TARGET lsps AND TARGET lsps-drive-emu)
+  add_test(NAME hil_arm_can_vm
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hil-arm-test.sh ${CMAKE_CURRENT_BINARY_DIR}/hil-arm
+            $<TARGET_FILE:lsps> $<TARGET_FILE:lsps-drive-emu> ${PROJECT_SOURCE_DIR}/apps/configs/arm-ik.toml
+            10 30 8 12)
+  set_tests_properties(hil_arm_can_vm PROPERTIES LABELS vm TIMEOUT 280 RUN_SERIAL TRUE)
+endif()

@@ -187,12 +187,21 @@ BusStatus SocketCanBus::write(const JointCommand& cmd) noexcept {
 BusStatus SocketCanBus::send_special(SpecialCommand s, int joint) noexcept {
   if (codec_ == nullptr) return BusStatus::kClosed;
   if (joint >= joints_) return BusStatus::kError;
+  // As in write(): what came in before belongs to the previous cycle, and the drives' answers to
+  // these frames are the answer a following read() waits for (README: "after this cycle's write()
+  // (or send_special())"). Without this a send_special() + read() pair timed out, every answer
+  // counted late — e.g. the controller's liveness probe with the enable frame at start.
+  collecting_ = false;
+  const std::int64_t mono_minus_real = monotonic_ns() - realtime_ns();
+  int budget = config_.max_frames_per_read;
+  for (int i = 0; i < config_.interfaces; ++i) drain(i, mono_minus_real, budget);
   for (int j = 0; j < joints_; ++j) {
     if (joint >= 0 && j != joint) continue;
     Frame f;
     if (codec_->encode_special(j, s, f) == EncodeStatus::kOk) queue(j, f);
   }
   const bool sent_ok = flush(realtime_ns());
+  collecting_ = true;
   if (closed_) return BusStatus::kClosed;
   return sent_ok ? BusStatus::kOk : BusStatus::kError;
 }

@@ -60,14 +60,14 @@ int main(int argc, char** argv) {
   CLI::App app{"lsps-drive-emu: MIT-mode drives emulated on CAN interfaces"};
   std::vector<std::string> maps;
   std::string mode = "lockstep", plant_name = "damped-inertia", ready_file, stats_file;
-  double dt_s = 0.001, timeout_ms = 100.0, max_runtime_s = 0.0;
+  double dt_s = 0.001, timeout_ms = -1.0, max_runtime_s = 0.0;  // timeout_ms < 0: the mode's default
   int reply_id = 0;
   bool start_enabled = false;
   lsps::sim::PlantOptions plant_options;
   app.add_option("--map", maps, "IFACE:FIRST-LAST drive node ids on an interface (repeatable)")->required();
   app.add_option("--mode", mode, "lockstep or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--dt", dt_s, "plant step per cycle (lockstep) or tick (realtime), seconds");
-  app.add_option("--timeout-ms", timeout_ms, "drive-side command timeout (0: off)");
+  app.add_option("--timeout-ms", timeout_ms, "drive-side command timeout (0: off; default 100 realtime, off lockstep)");
   app.add_option("--reply-id", reply_id, "CAN id the drives answer on (host id)")->check(CLI::Range(0, 0x7FF));
   app.add_flag("--enabled", start_enabled, "drives start enabled (default: wait for the enable frame)");
   app.add_option("--plant", plant_name, "plant behind the drives");
@@ -96,6 +96,11 @@ int main(int argc, char** argv) {
   lsps::sim::DriveEmulatorConfig config;
   config.mode = mode == "realtime" ? lsps::sim::EmulatorMode::kRealtime : lsps::sim::EmulatorMode::kLockstep;
   config.dt_s = dt_s;
+  // Lockstep default: no watchdog. The plant only advances on commands, so a silent controller
+  // already freezes it; a wall-clock watchdog would only fire when the controller is slow (a
+  // learner update, a slow VM), which lockstep promises to tolerate, and silently disable the
+  // drives mid-run (seen in the VM HIL test: 96 % of the commands then went to disabled drives).
+  if (timeout_ms < 0.0) timeout_ms = config.mode == lsps::sim::EmulatorMode::kRealtime ? 100.0 : 0.0;
   config.command_timeout_ns = static_cast<std::int64_t>(timeout_ms * 1e6);
   config.start_enabled = start_enabled;
   config.reset_plant_when_all_disabled = reset_on_disable;

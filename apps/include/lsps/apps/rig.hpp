@@ -3,9 +3,11 @@
 // RtTask is everything the RT thread calls per tick: noexcept, no allocation, bounded time.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "lsps/apps/learner_factory.hpp"
@@ -57,6 +59,9 @@ struct TaskRig {
   bool lockstep = true;  // the bus is a simulated plant that answers each command (virtual clock)
   // Optional: a PNG filmstrip of one episode executing Θ (sim backends with a renderer).
   std::function<void(const Eigen::MatrixXd& theta, const std::string& png)> filmstrip;
+  // Optional: the bus's own counters (SocketCAN: frames, replies, drops), read once after the RT
+  // thread stopped, for summary.json's "bus" section.
+  std::function<std::vector<std::pair<std::string, std::uint64_t>>()> bus_counters;
   // Objects the bus and task refer to (plants, threads); destroyed after them.
   std::shared_ptr<void> keepalive;
   ~TaskRig();
