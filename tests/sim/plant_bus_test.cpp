@@ -73,22 +73,27 @@ TEST(PlantBus, ResetRequestReturnsToStandInit) {
 TEST(PlantBus, PacedModeRunsInRealTime) {
   PlantBusConfig c = lockstep();
   c.mode = PlantBusMode::kPaced;
-  // The plant thread starts pacing inside the constructor: measure from before it, so the time the
-  // test itself spends setting up counts on both sides of the comparison.
+  // The plant thread starts pacing inside the constructor: the "never ahead" bound is measured from
+  // before it; the "keeps up" bound over a window after the (slow, under ASan) set-up.
   const std::int64_t start = rt::SteadyClock::now_ns();
   PlantBus bus(c);
   NaoPlant reference(c.plant);
   bus.write(hold(reference));
   hal::JointState state;
   int fresh = 0;
-  while (rt::SteadyClock::now_ns() - start < 400'000'000)
+  const std::int64_t window_start = rt::SteadyClock::now_ns();
+  const std::uint64_t steps_at_window_start = bus.plant_steps();
+  while (rt::SteadyClock::now_ns() - window_start < 300'000'000)
     if (bus.read(state, rt::SteadyClock::now_ns() + 50'000'000) == hal::BusStatus::kOk) ++fresh;
+  const std::int64_t end = rt::SteadyClock::now_ns();
+  const std::uint64_t steps = bus.plant_steps();
   bus.stop();
-  const std::int64_t periods = (rt::SteadyClock::now_ns() - start) / 10'000'000;
-  // Absolute 10 ms deadlines: the plant can never run ahead of the wall clock (one step per elapsed
-  // period, plus the first step it takes at once), and it keeps up with at least half the periods.
-  EXPECT_LE(bus.plant_steps(), static_cast<std::uint64_t>(periods + 1));
-  EXPECT_GE(bus.plant_steps(), static_cast<std::uint64_t>(periods / 2));
+  const std::int64_t periods_since_start = (end - start) / 10'000'000;
+  const std::int64_t periods_in_window = (end - window_start) / 10'000'000;
+  // Absolute 10 ms deadlines: the plant never runs ahead of the wall clock (one step per elapsed
+  // period, plus the first step it takes at once) and keeps up with at least half the periods.
+  EXPECT_LE(steps, static_cast<std::uint64_t>(periods_since_start + 1));
+  EXPECT_GE(steps - steps_at_window_start, static_cast<std::uint64_t>(periods_in_window / 2));
   EXPECT_GE(fresh, 15);
   EXPECT_EQ(bus.write(hold(reference)), hal::BusStatus::kClosed);
 }
