@@ -12,9 +12,7 @@
 #include "lsps/hal/clock.hpp"
 #include "lsps/sim/circle_tracking.hpp"
 #ifdef LSPS_APPS_HAVE_HAL
-#include "lsps/hal/can/frame_socket.hpp"
-#include "lsps/hal/can/mit_codec.hpp"
-#include "lsps/hal/can/socketcan_bus.hpp"
+#include "can_rig_parts.hpp"
 #endif
 
 namespace lsps::apps {
@@ -83,42 +81,6 @@ class ArmTask final : public RtTask {
 }  // namespace
 
 #ifdef LSPS_APPS_HAVE_HAL
-namespace {
-// The CAN side of a run: one raw socket and the MIT codec, owned by the rig (the bus refers to them).
-struct CanParts {
-  hal::can::RawCanSocket socket;
-  hal::can::MitCodec codec;
-};
-
-// SocketCanBus counts as a cycle's answer only replies to frames sent in that cycle, so a read()
-// without a write() before it (the silent-bus check at start, then the RT loop's first tick) would
-// wait for its deadline and count every joint stale. Such a read sends the enable frame first
-// (drives answer it with their state): it is the liveness probe, and it enables the drives right
-// before the first command, so a drive-side command watchdog (100 ms on lsps-drive-emu and the
-// mini-cheetah firmware) cannot disable them in the gap between the rig's set-up and the RT
-// thread's start (seconds in a slow VM). After that the RT loop alternates write/read.
-class EnablingCanBus final : public hal::JointBus {
- public:
-  int joints() const noexcept override { return bus.joints(); }
-  hal::BusStatus write(const hal::JointCommand& cmd) noexcept override {
-    written_ = true;
-    return bus.write(cmd);
-  }
-  hal::BusStatus read(hal::JointState& state, std::int64_t deadline_ns) noexcept override {
-    if (!written_) {
-      bus.send_special(hal::can::SpecialCommand::kEnable, -1);
-      ++enable_probes;
-    }
-    written_ = false;
-    return bus.read(state, deadline_ns);
-  }
-  hal::can::SocketCanBus bus;
-  std::uint64_t enable_probes = 0;
-
- private:
-  bool written_ = false;
-};
-}  // namespace
 
 // arm-ik over SocketCAN: the drives (lsps-drive-emu's plant, or real ones) are the arm's joints,
 // node ids first_node_id … first_node_id + d − 1 on one interface; the reward is the planar arm's
@@ -128,24 +90,10 @@ TaskRig make_arm_can_rig(const Settings& s) {
   TaskRig rig;
   const int d = s.arm.joints, t = s.arm.steps;
   auto parts = std::make_shared<CanParts>();
-  if (!parts->socket.open(s.can.interface.c_str()))
-    throw std::runtime_error("cannot open CAN interface " + s.can.interface +
-                             " (does it exist and is it up? e.g. ip link add dev vcan0 type vcan && ip link set up vcan0)");
-  hal::can::MitCodecConfig cc;
-  cc.joints = d;
-  for (int j = 0; j < d; ++j) {
-    auto& jc = cc.joint[static_cast<std::size_t>(j)];
-    jc.address.interface = 0;
-    jc.address.node_id = static_cast<std::uint8_t>(s.can.first_node_id + j);
-    jc.address.reply_can_id = 0;
-  }
-  if (const char* err = parts->codec.configure(cc)) throw SettingsError(std::string("CAN joint map: ") + err);
-  auto bus = std::make_unique<EnablingCanBus>();
-  hal::can::SocketCanBusConfig bc;
-  bc.interfaces = 1;
-  hal::can::FrameTransport* transports[1] = {&parts->socket};
-  if (const char* err = bus->bus.init(bc, parts->codec, transports))
-    throw std::runtime_error(std::string("SocketCAN bus: ") + err);
+  // A bad joint map is a settings error (node ids past 255), an absent interface a backend one.
+  if (s.can.first_node_id + d - 1 > 255)
+    throw SettingsError("CAN joint map: node ids can.first_node_id .. + arm.joints - 1 must be <= 255");
+  auto bus = open_can_joints(s.can.interface, s.can.first_node_id, d, *parts);
   rig.model = base_executor_model(s);
   rig.model->action_mode = rt::ActionMode::kAbsolute;
   rig.model->reset_mode = rt::ResetMode::kRampToStart;
@@ -154,34 +102,8 @@ TaskRig make_arm_can_rig(const Settings& s) {
   auto task = std::make_unique<ArmTask>(d, t);
   task->set_gains(s.can.kp, s.can.kd);
   rig.task = std::move(task);
-  // The bus's counters for summary.json (read after the RT thread stopped): the HIL test checks
-  // from them that every command was answered and nothing was dropped, late or stale.
   const EnablingCanBus* probe = bus.get();
-  rig.bus_counters = [probe] {
-    const hal::can::BusCounters& c = probe->bus.counters();
-    return std::vector<std::pair<std::string, std::uint64_t>>{
-        {"cycles", c.cycles},
-        {"enable_probes", probe->enable_probes},
-        {"frames_sent", c.frames_sent},
-        {"frames_received", c.frames_received},
-        {"replies", c.replies},
-        {"duplicate_replies", c.duplicate_replies},
-        {"late_replies", c.late_replies},
-        {"send_would_block", c.send_would_block},
-        {"send_no_buffer", c.send_no_buffer},
-        {"send_dropped", c.send_dropped},
-        {"send_superseded", c.send_superseded},
-        {"send_errors", c.send_errors},
-        {"receive_errors", c.receive_errors},
-        {"rejected_commands", c.rejected_commands},
-        {"malformed", c.malformed()},
-        {"stale_joint_cycles", c.stale_joint_cycles},
-        {"faults_raised", c.faults_raised},
-        {"partial_cycles", c.partial_cycles},
-        {"timeout_cycles", c.timeout_cycles},
-        {"kernel_drops", probe->bus.kernel_drops(0)},
-    };
-  };
+  rig.bus_counters = [probe] { return can_bus_counters(*probe); };
   rig.bus = std::move(bus);
   rig.metric_names = {"sum_distance_m"};
   rig.primary_metric = "sum_distance_m";

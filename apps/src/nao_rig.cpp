@@ -24,6 +24,12 @@
 #include "lsps/sim/filmstrip.hpp"
 #include "lsps/sim/one_leg_stand.hpp"
 #include "lsps/sim/plant_bus.hpp"
+#ifdef LSPS_APPS_HAVE_HAL
+#include <poll.h>
+
+#include "can_rig_parts.hpp"
+#include "lsps/hal/can/sensor_protocol.hpp"
+#endif
 
 namespace lsps::apps {
 namespace {
@@ -251,6 +257,174 @@ class LockstepReadOnce final : public hal::JointBus {
   bool have_state_ = false;
 };
 
+#ifdef LSPS_APPS_HAVE_HAL
+namespace sensor = hal::can::sensor;
+
+// Counters of the sensor channel (summary.json "bus", prefixed sensor_).
+struct SensorCounters {
+  std::uint64_t frames = 0;        // valid sensor frames taken
+  std::uint64_t sets = 0;          // complete sets (4 frames of one seq) taken, one per answered cycle
+  std::uint64_t stale_cycles = 0;  // cycles whose set did not complete by the deadline
+  std::uint64_t late_frames = 0;   // frames of an older step (drained before a write, or an abandoned set)
+  std::uint64_t duplicates = 0;    // a frame index twice in one set
+  std::uint64_t malformed = 0;     // on a sensor id with a wrong DLC / RTR (the filter passes only our ids)
+  std::uint64_t seq_gaps = 0;      // a set whose seq is not the previous one + 1
+  std::uint64_t resets_sent = 0;
+  std::uint64_t reset_send_failures = 0;
+  std::uint64_t receive_errors = 0;
+};
+
+// nao-stand over SocketCAN: the 25 joints behind the enabling probe (EnablingCanBus, as arm-ik),
+// plus the sensor channel of hal/can/sensor_protocol.hpp on a second raw socket of the same
+// interface (filtered to the 4 sensor ids, as a robot's IMU / foot boards would be a separate
+// node): after each answered write() the read() waits, up to the same deadline, for the 4 frames
+// of that step. The episode reset is the documented reset frame, sent right before the first
+// command of an episode (the emulator resets the plant before it applies that command).
+class NaoCanBus final : public hal::JointBus {
+ public:
+  NaoCanBus(std::unique_ptr<EnablingCanBus> joints_bus, hal::can::RawCanSocket& sensor_socket, std::uint32_t base_id)
+      : joints_(std::move(joints_bus)), socket_(sensor_socket), base_id_(base_id) {}
+  int joints() const noexcept override { return joints_->joints(); }
+
+  hal::BusStatus write(const hal::JointCommand& cmd) noexcept override {
+    drain_late();
+    if (reset_pending_) {
+      reset_pending_ = false;
+      const hal::can::Frame f = sensor::make_reset_frame(base_id_);
+      if (socket_.send(f) == hal::can::IoResult::kOk) {
+        ++counters_.resets_sent;
+      } else {
+        ++counters_.reset_send_failures;  // the episode then starts where the last one ended
+      }
+    }
+    written_ = true;
+    return joints_->write(cmd);
+  }
+
+  hal::BusStatus read(hal::JointState& state, std::int64_t deadline_ns) noexcept override {
+    const hal::BusStatus st = joints_->read(state, deadline_ns);
+    if (written_) await_sensors(deadline_ns);  // a probe read (no write) steps nothing: no sensor set
+    written_ = false;
+    return st;
+  }
+
+  void request_reset() noexcept { reset_pending_ = true; }
+  // The newest complete set, and whether it is this cycle's.
+  const sensor::Readings& readings() const noexcept { return readings_; }
+  bool fresh() const noexcept { return fresh_; }
+  const SensorCounters& sensor_counters() const noexcept { return counters_; }
+  const EnablingCanBus& joint_bus() const noexcept { return *joints_; }
+  std::uint64_t sensor_kernel_drops() const noexcept { return socket_.kernel_drops(); }
+
+ private:
+  void drain_late() noexcept {
+    hal::can::Frame f;
+    std::int64_t stamp = 0;
+    while (socket_.receive(f, stamp) == hal::can::IoResult::kOk) ++counters_.late_frames;
+    counters_.late_frames += static_cast<std::uint64_t>(have_count_);
+    reset_set();
+  }
+  void reset_set() noexcept {
+    have_.fill(false);
+    have_count_ = 0;
+  }
+  void await_sensors(std::int64_t deadline_ns) noexcept {
+    fresh_ = false;
+    for (;;) {
+      hal::can::Frame f;
+      std::int64_t stamp = 0;
+      const hal::can::IoResult r = socket_.receive(f, stamp);
+      if (r == hal::can::IoResult::kOk) {
+        if (take(f)) return;
+        continue;
+      }
+      if (r != hal::can::IoResult::kWouldBlock) ++counters_.receive_errors;
+      const std::int64_t left = deadline_ns - hal::monotonic_ns();
+      if (left <= 0 || r != hal::can::IoResult::kWouldBlock) {
+        ++counters_.stale_cycles;
+        return;
+      }
+      pollfd p{socket_.fd(), POLLIN, 0};
+      const timespec ts = hal::to_timespec(left);
+      ::ppoll(&p, 1, &ts, nullptr);
+    }
+  }
+  // True when `f` completed this cycle's set.
+  bool take(const hal::can::Frame& f) noexcept {
+    const int k = sensor::frame_index(f, base_id_);
+    if (k < 0) {
+      ++counters_.malformed;
+      return false;
+    }
+    ++counters_.frames;
+    const std::uint8_t seq = f.data[0];
+    if (have_count_ > 0 && seq != set_seq_) {  // a newer step's frame: the partial older set is lost
+      counters_.late_frames += static_cast<std::uint64_t>(have_count_);
+      reset_set();
+    }
+    set_seq_ = seq;
+    auto& slot = have_[static_cast<std::size_t>(k)];
+    if (slot) {
+      ++counters_.duplicates;
+      return false;
+    }
+    slot = true;
+    ++have_count_;
+    sensor::unpack(f, k, pending_);
+    if (have_count_ < sensor::kFrames) return false;
+    if (synced_ && seq != static_cast<std::uint8_t>(last_seq_ + 1)) ++counters_.seq_gaps;
+    synced_ = true;
+    last_seq_ = seq;
+    readings_ = pending_;
+    fresh_ = true;
+    ++counters_.sets;
+    reset_set();
+    return true;
+  }
+
+  std::unique_ptr<EnablingCanBus> joints_;
+  hal::can::RawCanSocket& socket_;
+  std::uint32_t base_id_;
+  sensor::Readings readings_{}, pending_{};
+  std::array<bool, sensor::kFrames> have_{};
+  int have_count_ = 0;
+  std::uint8_t set_seq_ = 0, last_seq_ = 0;
+  bool synced_ = false, fresh_ = false, written_ = false, reset_pending_ = false;
+  SensorCounters counters_{};
+};
+
+// The task's sensors from the CAN sensor frames. A cycle whose set did not arrive gives NaN
+// heights, so an episode that ends on one gets a NaN reward (rejected and counted by the learner).
+class CanSensorAccess final : public PlantAccess {
+ public:
+  explicit CanSensorAccess(NaoCanBus& bus) : bus_(bus) {}
+  void refresh() noexcept override {
+    const sensor::Readings& r = bus_.readings();
+    const double nan = std::nan("");
+    const bool ok = bus_.fresh();
+    sensors_.head_height_m = ok ? r.head_height_m : nan;
+    sensors_.com_m[2] = ok ? r.com_height_m : nan;
+    sensors_.right_foot_mean_height_m = ok ? r.right_sole_mean_m : nan;
+    sensors_.right_foot_height_m = ok ? r.right_sole_min_m : nan;
+    sensors_.left_foot_mean_height_m = ok ? r.left_sole_mean_m : nan;
+    sensors_.left_foot_height_m = ok ? r.left_sole_min_m : nan;
+    sensors_.right_sole_force_N = ok ? r.right_sole_force_N : nan;
+    sensors_.left_sole_force_N = ok ? r.left_sole_force_N : nan;
+  }
+  const sim::NaoSensors& sensors() const noexcept override { return sensors_; }
+  void request_reset() noexcept override { bus_.request_reset(); }
+
+ private:
+  NaoCanBus& bus_;
+  sim::NaoSensors sensors_{};
+};
+
+struct NaoCanParts {
+  CanParts joints;
+  hal::can::RawCanSocket sensors;
+};
+#endif
+
 class NaoStandTask final : public RtTask {
  public:
   NaoStandTask(std::unique_ptr<PlantAccess> plant, const sim::OneLegStandReward& reward, const sim::NaoGains& gains,
@@ -384,6 +558,79 @@ TaskRig make_nao_sim_rig(const Settings& s) {
   };
   return rig;
 }
+
+#ifdef LSPS_APPS_HAVE_HAL
+// nao-stand over SocketCAN (HIL against lsps-drive-emu --plant nao --sensor-frames, or a robot
+// with such sensor boards): 25 drives, node ids can.first_node_id + j on can.interface in the
+// NaoJoint order, the servo gains of NaoGains::standard() in every command, the task sensors from
+// the sensor frames (base id 0x100), the plant reset by the reset frame at each episode start.
+TaskRig make_nao_can_rig(const Settings& s) {
+  if (s.can.first_node_id + sim::kNaoJoints - 1 > 255)
+    throw SettingsError("CAN joint map: node ids can.first_node_id .. + 24 must be <= 255");
+  TaskRig rig;
+  // The model's constants (joint limits, gains, the settled StandInit head height for the
+  // head_fraction metric) from a local plant of the same tables; the plant that moves is across
+  // the bus. Nothing of this local plant reaches the reward.
+  sim::NaoPlantConfig pc;
+  pc.control_period_s = 1.0 / s.rt.control_rate_hz;
+  std::array<double, sim::kNaoJoints> lower{}, upper{}, vmax{};
+  sim::NaoGains gains;
+  double head0 = 0.0;
+  {
+    const sim::NaoPlant constants(pc);
+    lower = constants.lower_limits_rad();
+    upper = constants.upper_limits_rad();
+    vmax = constants.max_velocity_rad_s();
+    gains = constants.config().gains;
+    head0 = constants.sensors().head_height_m;
+  }
+  auto parts = std::make_shared<NaoCanParts>();
+  auto joints_bus = open_can_joints(s.can.interface, s.can.first_node_id, sim::kNaoJoints, parts->joints);
+  if (!parts->sensors.open(s.can.interface.c_str()))
+    throw std::runtime_error("cannot open a second socket on CAN interface " + s.can.interface + " for the sensor frames");
+  hal::can::ReceiveFilter filter;
+  for (int k = 0; k < sensor::kFrames; ++k) filter.ids[filter.id_count++] = sensor::kDefaultBaseId + static_cast<std::uint32_t>(k);
+  if (!parts->sensors.set_filter(filter)) throw std::runtime_error("CAN sensor socket: could not set the receive filter");
+  auto bus = std::make_unique<NaoCanBus>(std::move(joints_bus), parts->sensors, sensor::kDefaultBaseId);
+  rig.model = base_executor_model(s);
+  rig.model->action_mode = rt::ActionMode::kIncrement;
+  rig.model->reset_mode = rt::ResetMode::kJumpToStart;  // the reset frame puts the plant back
+  for (int j = 0; j < sim::kNaoJoints; ++j) {
+    const auto k = static_cast<std::size_t>(j);
+    rig.model->position_min_rad(j) = lower[k];
+    rig.model->position_max_rad(j) = upper[k];
+    rig.model->velocity_max_rad_s(j) = vmax[k];
+    rig.model->start_posture_rad(j) = sim::kStandInit[k];
+  }
+  if (const rt::Status st = rig.model->validate(); !rt::ok(st))
+    throw std::runtime_error(std::string("NAO executor model: ") + rt::to_string(st));
+  rig.shape = task_shape(s);
+  rig.task = std::make_unique<NaoStandTask>(std::make_unique<CanSensorAccess>(*bus), nao_reward(s), gains, head0);
+  const NaoCanBus* probe = bus.get();
+  rig.bus_counters = [probe] {
+    auto c = can_bus_counters(probe->joint_bus());
+    const SensorCounters& sc = probe->sensor_counters();
+    c.insert(c.end(), {{"sensor_frames", sc.frames},
+                       {"sensor_sets", sc.sets},
+                       {"sensor_stale_cycles", sc.stale_cycles},
+                       {"sensor_late_frames", sc.late_frames},
+                       {"sensor_duplicates", sc.duplicates},
+                       {"sensor_malformed", sc.malformed},
+                       {"sensor_seq_gaps", sc.seq_gaps},
+                       {"sensor_receive_errors", sc.receive_errors},
+                       {"sensor_kernel_drops", probe->sensor_kernel_drops()},
+                       {"resets_sent", sc.resets_sent},
+                       {"reset_send_failures", sc.reset_send_failures}});
+    return c;
+  };
+  rig.bus = std::move(bus);
+  rig.metric_names = nao_metric_names();
+  rig.primary_metric = "right_foot_min_m";
+  rig.lockstep = s.rt.clock != "steady";
+  rig.keepalive = parts;
+  return rig;
+}
+#endif
 
 std::vector<std::string> nao_metric_names() {
   return {"head_height_m", "right_foot_m", "left_foot_m", "right_foot_min_m", "min_head_height_m",

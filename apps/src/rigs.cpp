@@ -58,10 +58,9 @@ TaskRig make_rig(const Settings& s) {
 #ifdef LSPS_APPS_HAVE_NAO
   if (s.run.task == "nao-stand" && s.run.backend == "sim") return make_nao_sim_rig(s);
 #endif
-  if (s.run.task == "nao-stand" && s.run.backend == "can")
-    throw SettingsError("task nao-stand over CAN needs the task sensors (head height, sole heights) beside the "
-                        "joint replies, and lsps-drive-emu sends joint states only: use backend sim "
-                        "(or task arm-ik over CAN)");
+#if defined(LSPS_APPS_HAVE_NAO) && defined(LSPS_APPS_HAVE_HAL)
+  if (s.run.task == "nao-stand" && s.run.backend == "can") return make_nao_can_rig(s);
+#endif
   throw SettingsError("task " + s.run.task + " with backend " + s.run.backend +
                       " is not available in this build");
 }

@@ -14,6 +14,12 @@ target_link_libraries(lsps_drive_emulator PUBLIC lsps::hal PRIVATE $<BUILD_INTER
 find_package(CLI11 REQUIRED)
 add_executable(lsps-drive-emu src/main.cpp)
 target_link_libraries(lsps-drive-emu PRIVATE lsps_drive_emulator CLI11::CLI11 lsps_warnings)
+# Plant "nao": the Simbody NAO (sim/nao) behind the drives. In the program only, so the emulator
+# library itself never depends on Simbody; the source registers the plant before main().
+if(TARGET lsps_sim_nao)
+  target_sources(lsps-drive-emu PRIVATE src/nao_drive_plant.cpp)
+  target_link_libraries(lsps-drive-emu PRIVATE lsps_sim_nao)
+endif()
 
 install(TARGETS lsps_drive_emulator lsps-drive-emu EXPORT lspsTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -18,3 +18,15 @@ if(TARGET lsps AND TARGET lsps-drive-emu)
             10 30 8 12)
   set_tests_properties(hil_arm_can_vm PROPERTIES LABELS vm TIMEOUT 280 RUN_SERIAL TRUE)
 endif()
+
+# The NAO HIL test: a tiny nao-stand training (2 iterations x 4 rollouts, 0.5 s episodes) with the
+# can backend against lsps-drive-emu --plant nao --sensor-frames on vcan0 in the VM; host-side
+# checks that the rewards are finite and come from the sensor frames, and that no frame was lost
+# (check-hil-nao.py).
+if(TARGET lsps AND TARGET lsps-drive-emu AND TARGET lsps_sim_nao)
+  add_test(NAME hil_nao_can_vm
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hil-nao-test.sh ${CMAKE_CURRENT_BINARY_DIR}/hil-nao
+            $<TARGET_FILE:lsps> $<TARGET_FILE:lsps-drive-emu> ${PROJECT_SOURCE_DIR}/apps/configs/nao-stand.toml
+            0.5 4 2)
+  set_tests_properties(hil_nao_can_vm PROPERTIES LABELS vm TIMEOUT 280 RUN_SERIAL TRUE)
+endif()

@@ -17,6 +17,15 @@ const char* DriveEmulator::init(const DriveEmulatorConfig& config, Plant& plant,
   if (config.drives < 1 || config.drives > hal::kMaxJoints) return "DriveEmulator: drives must be in [1, 32]";
   if (config.drives > plant.joints()) return "DriveEmulator: the plant has fewer joints than drives";
   if (!(config.dt_s > 0.0)) return "DriveEmulator: dt_s must be > 0";
+  if (config.sensor_frames) {
+    hal::can::sensor::Readings probe;
+    if (!plant.sensor_readings(probe)) return "DriveEmulator: sensor frames asked for, but the plant has no sensors";
+    if (config.mode != EmulatorMode::kLockstep) return "DriveEmulator: sensor frames are sent in lockstep mode only";
+    if (config.sensor_interface < 0 || config.sensor_interface >= config.interfaces)
+      return "DriveEmulator: sensor interface index out of range";
+    if (config.sensor_base_id <= 0xFF || config.sensor_base_id + hal::can::sensor::kResetOffset > 0x7FF)
+      return "DriveEmulator: sensor base id must be in 0x100..0x7F0 (above the node ids)";
+  }
   for (auto& row : drive_of_) row.fill(-1);
   for (int d = 0; d < config.drives; ++d) {
     const hal::can::JointAddress& a = config.drive[d].address;
@@ -67,23 +76,42 @@ void DriveEmulator::reply(int d) {
   codes.torque = mit::quantise(plant_->effort_Nm(d), r.torque_min_Nm, r.torque_max_Nm, mit::kTorqueBits);
   Frame f = hal::can::make_frame(config_.drive[d].address.reply_can_id, mit::kReplyLength);
   mit::pack_reply(codes, f.data);
-  hal::can::FrameTransport* t = transports_[config_.drive[d].address.interface];
+  if (send(config_.drive[d].address.interface, f)) {
+    ++counters_.replies_sent;
+  } else {
+    ++counters_.reply_send_failures;
+  }
+}
+
+bool DriveEmulator::send(int iface, const Frame& f) {
+  hal::can::FrameTransport* t = transports_[iface];
   // A drive retries a full mailbox briefly; the bus in front of it is never blocked for long.
   for (int attempt = 0; attempt < 100; ++attempt) {
     const IoResult res = t->send(f);
-    if (res == IoResult::kOk) {
-      ++counters_.replies_sent;
-      return;
-    }
+    if (res == IoResult::kOk) return true;
     if (res == IoResult::kClosed) {
       closed_ = true;
-      break;
+      return false;
     }
-    if (res == IoResult::kError) break;
+    if (res == IoResult::kError) return false;
     pollfd p{t->fd(), POLLOUT, 0};
     ::poll(&p, 1, 1);
   }
-  ++counters_.reply_send_failures;
+  return false;
+}
+
+void DriveEmulator::send_sensor_frames() {
+  hal::can::sensor::Readings r;
+  if (!plant_->sensor_readings(r)) return;
+  Frame frames[hal::can::sensor::kFrames];
+  hal::can::sensor::pack(r, static_cast<std::uint8_t>(counters_.plant_steps & 0xFFu), config_.sensor_base_id, frames);
+  for (const Frame& f : frames) {
+    if (send(config_.sensor_interface, f)) {
+      ++counters_.sensor_frames_sent;
+    } else {
+      ++counters_.sensor_send_failures;
+    }
+  }
 }
 
 void DriveEmulator::apply_command(int d, const mit::CommandCodes& c) {
@@ -107,6 +135,8 @@ void DriveEmulator::close_cycle() {
     reply(d);
   }
   in_cycle_count_ = 0;
+  // After the joint replies, as a robot's sensor boards answer the same control period.
+  if (config_.sensor_frames) send_sensor_frames();
 }
 
 void DriveEmulator::advance_realtime(std::int64_t now_ns) {
@@ -131,6 +161,15 @@ void DriveEmulator::handle(int iface, const Frame& f, std::int64_t now_ns) {
   if (hal::can::is_error_frame(f)) return;  // not subscribed; defensive
   const bool eff = hal::can::is_extended_frame(f);
   const std::uint32_t id = eff ? (f.can_id & CAN_EFF_MASK) : hal::can::standard_id(f);
+  if (config_.sensor_frames && iface == config_.sensor_interface &&
+      hal::can::sensor::is_reset_frame(f, config_.sensor_base_id)) {
+    ++counters_.reset_frames;
+    if (plant_->reset()) {
+      ++counters_.plant_resets;
+      for (int k = 0; k < config_.drives; ++k) zero_offset_rad_[k] = 0.0;
+    }
+    return;
+  }
   const int d = (!eff && id <= 0xFF) ? drive_of_[iface][id] : -1;
   if (d < 0) {
     ++counters_.foreign_frames;

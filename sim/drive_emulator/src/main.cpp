@@ -74,6 +74,12 @@ int main(int argc, char** argv) {
   bool reset_on_disable = false;
   app.add_flag("--reset-on-disable", reset_on_disable,
                "reset the plant when every drive has been disabled (simulated episodes)");
+  bool sensor_frames = false;
+  int sensor_id = static_cast<int>(lsps::hal::can::sensor::kDefaultBaseId);
+  app.add_flag("--sensor-frames", sensor_frames,
+               "after each lockstep step send the plant's task sensors (4 frames at --sensor-id + 0..3 on the "
+               "first interface) and accept the plant-reset frame at --sensor-id + 0x0F");
+  app.add_option("--sensor-id", sensor_id, "base CAN id of the sensor frames")->check(CLI::Range(0x100, 0x7F0));
   app.add_option("--inertia", plant_options.inertia_kg_m2, "damped-inertia: kg m^2 per joint");
   app.add_option("--damping", plant_options.damping_Nm_s_per_rad, "damped-inertia: N m s/rad per joint");
   app.add_option("--initial-position", plant_options.initial_position_rad, "initial joint position, rad");
@@ -104,6 +110,8 @@ int main(int argc, char** argv) {
   config.command_timeout_ns = static_cast<std::int64_t>(timeout_ms * 1e6);
   config.start_enabled = start_enabled;
   config.reset_plant_when_all_disabled = reset_on_disable;
+  config.sensor_frames = sensor_frames;
+  config.sensor_base_id = static_cast<std::uint32_t>(sensor_id);
   std::vector<std::string> ifaces;
   for (const BusMap& b : buses) {
     int iface = -1;
@@ -128,6 +136,7 @@ int main(int argc, char** argv) {
   config.interfaces = static_cast<int>(ifaces.size());
 
   plant_options.joints = config.drives;
+  plant_options.dt_s = dt_s;
   std::string error;
   std::unique_ptr<lsps::sim::Plant> plant = lsps::sim::make_plant(plant_name, plant_options, error);
   if (!plant) {
@@ -171,7 +180,8 @@ int main(int argc, char** argv) {
                 "{\"frames_received\":%llu,\"commands\":%llu,\"commands_while_disabled\":%llu,"
                 "\"enables\":%llu,\"disables\":%llu,\"zeroes\":%llu,\"replies_sent\":%llu,"
                 "\"reply_send_failures\":%llu,\"foreign_frames\":%llu,\"malformed_frames\":%llu,"
-                "\"timeouts\":%llu,\"plant_steps\":%llu,\"early_cycles\":%llu,\"plant_resets\":%llu,\"skipped_ms\":%.3f}",
+                "\"timeouts\":%llu,\"plant_steps\":%llu,\"early_cycles\":%llu,\"plant_resets\":%llu,"
+                "\"reset_frames\":%llu,\"sensor_frames_sent\":%llu,\"sensor_send_failures\":%llu,\"skipped_ms\":%.3f}",
                 (unsigned long long)c.frames_received, (unsigned long long)c.commands,
                 (unsigned long long)c.commands_while_disabled, (unsigned long long)c.enables,
                 (unsigned long long)c.disables, (unsigned long long)c.zeroes,
@@ -179,6 +189,8 @@ int main(int argc, char** argv) {
                 (unsigned long long)c.foreign_frames, (unsigned long long)c.malformed_frames,
                 (unsigned long long)c.timeouts, (unsigned long long)c.plant_steps,
                 (unsigned long long)c.early_cycles, (unsigned long long)c.plant_resets,
+                (unsigned long long)c.reset_frames, (unsigned long long)c.sensor_frames_sent,
+                (unsigned long long)c.sensor_send_failures,
                 static_cast<double>(c.skipped_ns) / 1e6);
   std::fprintf(stderr, "lsps-drive-emu: %s\n", json);
   if (!stats_file.empty()) std::ofstream(stats_file) << json << "\n";

@@ -46,6 +46,12 @@ struct DriveEmulatorConfig {
   // Emulator-only convention for simulated episodes over CAN: when the last enabled drive receives
   // the disable frame, the plant is reset to its initial state (real drives ignore this).
   bool reset_plant_when_all_disabled = false;
+  // Sensor channel (hal/can/sensor_protocol.hpp): after each lockstep step's replies the plant's
+  // task sensors go out as 4 frames at sensor_base_id + 0..3 on interface sensor_interface, and a
+  // reset frame at sensor_base_id + 0x0F resets the plant. Needs a plant with sensor_readings().
+  bool sensor_frames = false;
+  std::uint32_t sensor_base_id = hal::can::sensor::kDefaultBaseId;
+  int sensor_interface = 0;
 };
 
 struct DriveEmulatorCounters {
@@ -62,6 +68,9 @@ struct DriveEmulatorCounters {
   std::uint64_t early_cycles = 0;      // lockstep cycles closed before every drive had a command
   std::uint64_t skipped_ns = 0;        // realtime: plant time skipped after stalls
   std::uint64_t plant_resets = 0;
+  std::uint64_t sensor_frames_sent = 0;
+  std::uint64_t sensor_send_failures = 0;
+  std::uint64_t reset_frames = 0;      // plant resets requested by the reset frame (in plant_resets too)
 };
 
 class DriveEmulator {
@@ -86,6 +95,8 @@ class DriveEmulator {
   void close_cycle();
   void advance_realtime(std::int64_t now_ns);
   void reply(int d);
+  bool send(int iface, const hal::can::Frame& f);
+  void send_sensor_frames();
   void watchdog(std::int64_t now_ns);
 
   DriveEmulatorConfig config_{};

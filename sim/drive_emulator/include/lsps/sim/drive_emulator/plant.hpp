@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <limits>
 
+#include "lsps/hal/can/sensor_protocol.hpp"
+
 namespace lsps::sim {
 
 // What one drive asks of its joint: tau = kp (q* - q) + kd (v* - v) + tau_ff, clamped to the
@@ -44,6 +46,9 @@ class Plant {
   virtual double effort_Nm(int joint) const noexcept = 0;
   // Back to the initial state (simulation runs reset per episode). False if the plant cannot.
   virtual bool reset() { return false; }
+  // Task sensors after the last step (head and sole heights, sole forces: what a robot's IMU and
+  // foot boards would send), for the emulator's sensor frames. False if the plant has none.
+  virtual bool sensor_readings(hal::can::sensor::Readings& /*out*/) const { return false; }
 };
 
 }  // namespace lsps::sim

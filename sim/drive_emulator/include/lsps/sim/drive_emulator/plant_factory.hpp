@@ -16,7 +16,8 @@ struct PlantOptions {
   double inertia_kg_m2 = 0.01;
   double damping_Nm_s_per_rad = 0.05;
   double initial_position_rad = 0.0;
-  std::string model_file;  // for plants that read a model (e.g. the NAO)
+  std::string model_file;  // for plants that read a model (e.g. the NAO: its data folder)
+  double dt_s = 0.001;     // the emulator's step (a plant with a fixed control period checks it)
 };
 
 using PlantMaker = std::function<std::unique_ptr<Plant>(const PlantOptions&, std::string& error)>;

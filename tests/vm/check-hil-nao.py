@@ -1,0 +1,181 @@
+#!/usr/bin/env python3
+"""Checks the NAO HIL training job's results (guest-hil-nao.sh) on the host.
+
+  check-hil-nao.py OUT ROLLOUTS ITERATIONS
+
+1. The run completed and every reward is finite: the mean policy's evaluations in curve.csv are
+   finite, and each equals exp(a h + b rf - g lf - lambda_max) recomputed here from its logged
+   heights (a = 30, b = 50, g = 50 /m, h clipped to 0.46 m, rf to the preset's 0.12 m).
+2. The reward's inputs came over CAN: the sensor frames in candump's record are decoded here with
+   bit arithmetic written from the README layout (not hal's codec); the first step's head height
+   is the settled StandInit one (0.440..0.450 m), and every evaluation's logged head height, right
+   and left clearance is exactly (1 um codes) a set that went over the wire.
+3. No frame lost, three independent counts (controller: summary.json "bus"; emulator: emu.json;
+   the wire: candump.log), joint frames as in check-hil-arm.py plus the sensor channel: 4 sensor
+   frames per plant step, one set taken per answered cycle, one reset frame per episode.
+Prints the figures; exits non-zero with every failed check listed.
+"""
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+
+out = Path(sys.argv[1])
+rollouts = int(sys.argv[2])
+iterations = int(sys.argv[3])
+J = 25
+SENSOR_BASE, RESET_ID = 0x100, 0x10F
+failures = []
+
+
+def check(cond, what):
+    print(("ok   " if cond else "FAIL ") + what)
+    if not cond:
+        failures.append(what)
+
+
+summary = json.loads((out / "run" / "summary.json").read_text())
+emu = json.loads((out / "emu.json").read_text())
+rows = list(csv.DictReader((out / "run" / "curve.csv").open()))
+rt, learner, bus = summary["rt"], summary["learner"], summary.get("bus", {})
+
+# --- the run itself
+check(summary["finished"] is True, "the run finished")
+check(summary["iterations_done"] == iterations, f"iterations done {summary['iterations_done']} == {iterations}")
+episodes = (iterations + 1) + iterations * rollouts  # evaluations of the mean + samples
+check(learner["episodes"] == episodes, f"learner episodes {learner['episodes']} == {episodes}")
+for key in ("rejected_nonfinite_reward", "rejected_aborted", "update_failures"):
+    check(learner[key] == 0, f"learner {key} = {learner[key]} == 0")
+for key in ("episodes_aborted", "fault_ticks", "bus_timeouts", "bus_errors", "bus_partial", "rt_heap_allocations",
+            "nonfinite_actions", "nonfinite_rewards"):
+    check(rt[key] == 0, f"rt {key} = {rt[key]} == 0")
+
+# --- 1. finite rewards, recomputed from the logged heights
+check(len(rows) == iterations + 1, f"{len(rows)} evaluations == iterations + 1")
+lam = 30.0 * 0.46 + 50.0 * 0.12
+for r in rows:
+    ret = float(r["eval_return"])
+    h, rf, lf = (float(r[k]) for k in ("eval_head_height_m", "eval_right_foot_m", "eval_left_foot_m"))
+    expect = math.exp(30.0 * min(max(h, 0.0), 0.46) + 50.0 * min(max(rf, 0.0), 0.12) - 50.0 * max(lf, 0.0) - lam)
+    check(math.isfinite(ret) and abs(ret - expect) <= 1e-8 * expect,
+          f"evaluation {r['iteration']}: return {ret:.6g} finite and == exp(...) of its heights {expect:.6g}")
+for key in ("batch_mean_return", "batch_max_return"):
+    vals = [float(r[key]) for r in rows[1:]]
+    check(all(math.isfinite(v) for v in vals), f"curve {key} finite in every iteration")
+
+
+# --- 2. the sensor frames on the wire, decoded here
+def s24(hexbytes):
+    v = int(hexbytes, 16)
+    return None if v == 0x800000 else (v - (1 << 24) if v & 0x800000 else v)
+
+
+commands = replies = enables = resets = other = 0
+sensor_frames = []  # (k, seq, a, b) in wire order
+for line in (out / "candump.log").read_text().splitlines():
+    parts = line.split()
+    if len(parts) != 3 or "#" not in parts[2]:
+        other += 1
+        continue
+    cid, data = parts[2].split("#", 1)
+    ident = int(cid, 16)
+    ok = True
+    if ident == 0:
+        replies += 1
+        ok = len(data) == 12 and 1 <= int(data[:2], 16) <= J
+    elif 1 <= ident <= J:
+        commands += 1
+        ok = len(data) == 16
+        enables += data.upper() == "FFFFFFFFFFFFFFFC"
+    elif SENSOR_BASE <= ident < SENSOR_BASE + 4:
+        ok = len(data) == 14
+        if ok:
+            sensor_frames.append((ident - SENSOR_BASE, int(data[0:2], 16), s24(data[2:8]), s24(data[8:14])))
+    elif ident == RESET_ID:
+        ok = bytes.fromhex(data) == b"LSPSRSET"
+        resets += ok
+    else:
+        ok = False
+    if not ok:
+        other += 1
+
+sets, bad_sets = [], 0
+for i in range(0, len(sensor_frames) - 3, 4):
+    group = sensor_frames[i:i + 4]
+    if [g[0] for g in group] != [0, 1, 2, 3] or len({g[1] for g in group}) != 1:
+        bad_sets += 1
+        continue
+    sets.append({"seq": group[0][1], "head": group[0][2], "com": group[0][3], "rf": group[1][2],
+                 "rf_min": group[1][3], "lf": group[2][2], "lf_min": group[2][3]})
+check(len(sensor_frames) % 4 == 0 and bad_sets == 0,
+      f"sensor frames come in sets of 4 (ids 0x100..0x103, one seq): {len(sensor_frames)} frames, {bad_sets} bad sets")
+gaps = sum(1 for a, b in zip(sets, sets[1:]) if b["seq"] != (a["seq"] + 1) % 256)
+check(gaps == 0, f"sensor seq increments by one per step on the wire ({gaps} gaps)")
+finite = all(s["head"] is not None and s["rf"] is not None and s["lf"] is not None for s in sets)
+check(finite, "every head / sole height on the wire is finite (no NaN code)")
+head0 = sets[0]["head"] * 1e-6 if sets else float("nan")
+check(0.440 <= head0 <= 0.450, f"first step's head height over CAN {head0:.6f} m is the settled StandInit one (0.440..0.450)")
+wire = {(s["head"], s["rf"], s["lf"]) for s in sets if finite}
+for r in rows:
+    codes = tuple(round(float(r[k]) * 1e6) for k in ("eval_head_height_m", "eval_right_foot_m", "eval_left_foot_m"))
+    exact = all(abs(float(r[k]) - c * 1e-6) < 1e-12 for k, c in
+                zip(("eval_head_height_m", "eval_right_foot_m", "eval_left_foot_m"), codes))
+    check(exact and codes in wire,
+          f"evaluation {r['iteration']}: head {codes[0]} um, right {codes[1]} um, left {codes[2]} um are a set on the wire")
+
+# --- 3. no frame lost: the controller's counters
+cycles = bus.get("cycles", 0)
+probes = bus.get("enable_probes", -1)
+writes = cycles - 1
+check(cycles > 0, f"bus cycles {cycles} > 0")
+check(probes == 2, f"enable probes {probes} == 2")
+check(bus["frames_sent"] == J * (cycles + 1), f"frames sent {bus['frames_sent']} == J x (cycles + 1) = {J * (cycles + 1)}")
+check(bus["replies"] == J * cycles, f"replies {bus['replies']} == J x cycles = {J * cycles}")
+check(bus["frames_received"] == bus["replies"], f"frames received {bus['frames_received']} == replies")
+for key in ("duplicate_replies", "late_replies", "send_dropped", "send_superseded", "send_errors", "receive_errors",
+            "rejected_commands", "malformed", "stale_joint_cycles", "faults_raised", "partial_cycles",
+            "timeout_cycles", "kernel_drops", "sensor_stale_cycles", "sensor_late_frames", "sensor_duplicates",
+            "sensor_malformed", "sensor_seq_gaps", "sensor_receive_errors", "sensor_kernel_drops",
+            "reset_send_failures"):
+    check(bus[key] == 0, f"bus {key} = {bus[key]} == 0")
+check(rt["ticks"] == cycles - 1, f"rt ticks {rt['ticks']} == bus cycles - 1")
+# Every write but the RT loop's last is read back with its sensor set.
+check(bus["sensor_sets"] == writes - 1, f"sensor sets taken {bus['sensor_sets']} == writes - 1 = {writes - 1}")
+check(bus["sensor_frames"] == 4 * bus["sensor_sets"], f"sensor frames taken {bus['sensor_frames']} == 4 x sets")
+check(bus["resets_sent"] == rt["episodes_started"], f"reset frames sent {bus['resets_sent']} == episodes started {rt['episodes_started']}")
+
+# --- the emulator's counters
+check(emu["frames_received"] == bus["frames_sent"] + bus["resets_sent"],
+      f"emulator received {emu['frames_received']} == bus sent + reset frames")
+check(emu["commands"] == J * writes, f"emulator commands {emu['commands']} == J x writes = {J * writes}")
+check(emu["enables"] == J * probes, f"emulator enables {emu['enables']} == J x probes")
+check(emu["replies_sent"] == bus["frames_sent"], f"emulator replies {emu['replies_sent']} == bus frames sent")
+check(emu["plant_steps"] == writes, f"emulator plant steps {emu['plant_steps']} == writes {writes}")
+check(emu["sensor_frames_sent"] == 4 * writes, f"emulator sensor frames {emu['sensor_frames_sent']} == 4 x plant steps")
+check(emu["reset_frames"] == bus["resets_sent"] and emu["plant_resets"] == emu["reset_frames"],
+      f"emulator reset frames {emu['reset_frames']} == plant resets {emu['plant_resets']} == sent")
+for key in ("commands_while_disabled", "timeouts", "reply_send_failures", "foreign_frames", "malformed_frames",
+            "early_cycles", "sensor_send_failures"):
+    check(emu[key] == 0, f"emulator {key} = {emu[key]} == 0")
+
+# --- candump's record of the wire
+print(f"     candump: {commands} frames to the drives ({enables} enable), {replies} replies, "
+      f"{len(sensor_frames)} sensor frames, {resets} reset frames, {other} other")
+check(commands == bus["frames_sent"], f"candump frames to the drives {commands} == bus frames sent")
+check(enables == J * probes, f"candump enable frames {enables} == J x probes")
+check(replies == emu["replies_sent"], f"candump replies {replies} == emulator replies sent")
+check(len(sensor_frames) == emu["sensor_frames_sent"], f"candump sensor frames {len(sensor_frames)} == emulator sent")
+check(resets == bus["resets_sent"], f"candump reset frames {resets} == controller sent")
+check(other == 0, f"candump: {other} unexpected lines == 0")
+
+evals = " ".join(f"{float(r['eval_return']):.5g}" for r in rows)
+heads = " ".join(f"{float(r['eval_head_height_m']):.6f}" for r in rows)
+print(f"figures: episodes {learner['episodes']}, bus cycles {cycles}, frames sent {bus['frames_sent']}, received "
+      f"{bus['frames_received']}, sensor frames on the wire {len(sensor_frames)} (taken {bus['sensor_frames']}), "
+      f"resets {resets}, first head over CAN {head0:.6f} m, eval returns {evals}, eval heads {heads}, "
+      f"train wall {summary['wall_s']:.1f} s")
+if failures:
+    print(f"{len(failures)} check(s) failed")
+    sys.exit(1)
+print("all checks passed")
