@@ -74,9 +74,12 @@ fi
 mount -t proc proc /host/proc
 mount -t sysfs sys /host/sys
 mount -t devtmpfs dev /host/dev
-mount -t tmpfs tmp /host/tmp
+# Scratch space on a tmpfs at /run, NOT over /tmp: the source and build trees may live under the
+# host's /tmp (CI clones anywhere), and a tmpfs there would hide them from the guest.
 mount -t tmpfs run /host/run 2>/dev/null
-# The results share goes on top, at its host path (under /tmp it needs a mount point in the tmpfs).
+mkdir -p /host/run/lsps-scratch
+export TMPDIR=/run/lsps-scratch
+# The results share goes on top, at its host path (which exists on the host).
 mkdir -p "/host$out" 2>/dev/null
 mount -t 9p -o trans=virtio,version=9p2000.L,msize=262144 out "/host$out" || echo "lsps-vm: no out share"
 echo "lsps-vm: kernel $(uname -r), modules: $(cat /modules.load | tr '\n' ' ')"

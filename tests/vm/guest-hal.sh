@@ -4,6 +4,7 @@
 out=$1
 test_bin=$2
 set -u
+mkdir -p "${TMPDIR:-/run/lsps-scratch}"  # scratch (a tmpfs in the VM; see build-initramfs.sh)
 if [ -z "${LSPS_VCAN_READY:-}" ]; then
   for i in vcan0 vcan1; do
     ip link add dev "$i" type vcan || exit 10
@@ -12,7 +13,7 @@ if [ -z "${LSPS_VCAN_READY:-}" ]; then
 fi
 echo "guest: $(uname -r); $(ip -o link show vcan0 | sed 's/  */ /g')"
 echo "guest: socket buffers: wmem_default=$(cat /proc/sys/net/core/wmem_default) rmem_default=$(cat /proc/sys/net/core/rmem_default)"
-export LSPS_VCAN_TMP=/tmp LSPS_VM_FIGURES="$out/figures.txt"
+export LSPS_VCAN_TMP="${TMPDIR:-/run/lsps-scratch}" LSPS_VM_FIGURES="$out/figures.txt"
 : > "$LSPS_VM_FIGURES"
 start=$(date +%s)
 "$test_bin" --gtest_output="xml:$out/vcan-tests.xml" --gtest_color=no

@@ -14,6 +14,7 @@ steps=$6
 rollouts=$7
 iterations=$8
 set -u
+mkdir -p "${TMPDIR:-/run/lsps-scratch}"  # scratch (a tmpfs in the VM; see build-initramfs.sh)
 if [ -z "${LSPS_VCAN_READY:-}" ]; then
   ip link add dev vcan0 type vcan || exit 10
   ip link set vcan0 up || exit 11
@@ -23,15 +24,15 @@ echo "guest: $(uname -r); $(ip -o link show vcan0 | sed 's/  */ /g')"
 # candump as the independent witness of the wire (every frame on vcan0, candump -l format).
 # On tmpfs with a large socket buffer (-r, root: SO_RCVBUFFORCE): written straight to the 9p share
 # with the default buffer, candump in the 1-vCPU VM kept only a third of ~80 000 frames.
-candump -L -r 16777216 vcan0 > /tmp/candump.log 2> "$out/candump.err" &
+candump -L -r 16777216 vcan0 > "${TMPDIR:-/run/lsps-scratch}"/candump.log 2> "$out/candump.err" &
 dump_pid=$!
 # The drives start disabled (no --enabled): the controller's enable frames must reach them.
-rm -f /tmp/emu.ready
+rm -f "${TMPDIR:-/run/lsps-scratch}"/emu.ready
 "$emu" --map "vcan0:1-$joints" --mode lockstep --dt 0.01 \
-       --ready-file /tmp/emu.ready --stats-file "$out/emu.json" 2> "$out/emu.log" &
+       --ready-file "${TMPDIR:-/run/lsps-scratch}"/emu.ready --stats-file "$out/emu.json" 2> "$out/emu.log" &
 emu_pid=$!
 i=0
-while [ ! -s /tmp/emu.ready ]; do
+while [ ! -s "${TMPDIR:-/run/lsps-scratch}"/emu.ready ]; do
   i=$((i + 1))
   [ $i -gt 200 ] && { echo "guest: lsps-drive-emu did not start"; cat "$out/emu.log"; exit 12; }
   sleep 0.05
@@ -52,7 +53,7 @@ wait "$emu_pid"
 sleep 0.3  # candump drains what is still queued on its socket
 kill -TERM "$dump_pid"
 wait "$dump_pid" 2>/dev/null
-cp /tmp/candump.log "$out/candump.log"
+cp "${TMPDIR:-/run/lsps-scratch}"/candump.log "$out/candump.log"
 {
   echo "train_wall_ms $train_ms"
   echo "candump_lines $(wc -l < "$out/candump.log")"

@@ -14,6 +14,7 @@ episode_s=$5
 rollouts=$6
 iterations=$7
 set -u
+mkdir -p "${TMPDIR:-/run/lsps-scratch}"  # scratch (a tmpfs in the VM; see build-initramfs.sh)
 if [ -z "${LSPS_VCAN_READY:-}" ]; then
   ip link add dev vcan0 type vcan || exit 10
   ip link set vcan0 up || exit 11
@@ -21,15 +22,15 @@ fi
 echo "guest: $(uname -r); $(ip -o link show vcan0 | sed 's/  */ /g')"
 
 # candump as the independent witness (tmpfs, 16 MiB socket buffer: see guest-hil-arm.sh).
-candump -L -r 16777216 vcan0 > /tmp/candump.log 2> "$out/candump.err" &
+candump -L -r 16777216 vcan0 > "${TMPDIR:-/run/lsps-scratch}"/candump.log 2> "$out/candump.err" &
 dump_pid=$!
-rm -f /tmp/emu.ready
+rm -f "${TMPDIR:-/run/lsps-scratch}"/emu.ready
 emu_start_ms=$(date +%s%3N)
 "$emu" --plant nao --map vcan0:1-25 --mode lockstep --dt 0.01 --sensor-frames \
-       --ready-file /tmp/emu.ready --stats-file "$out/emu.json" 2> "$out/emu.log" &
+       --ready-file "${TMPDIR:-/run/lsps-scratch}"/emu.ready --stats-file "$out/emu.json" 2> "$out/emu.log" &
 emu_pid=$!
 i=0
-while [ ! -s /tmp/emu.ready ]; do
+while [ ! -s "${TMPDIR:-/run/lsps-scratch}"/emu.ready ]; do
   i=$((i + 1))
   [ $i -gt 600 ] && { echo "guest: lsps-drive-emu did not start"; cat "$out/emu.log"; exit 12; }
   sleep 0.05
@@ -51,7 +52,7 @@ wait "$emu_pid"
 sleep 0.3
 kill -TERM "$dump_pid"
 wait "$dump_pid" 2>/dev/null
-cp /tmp/candump.log "$out/candump.log"
+cp "${TMPDIR:-/run/lsps-scratch}"/candump.log "$out/candump.log"
 {
   echo "emu_ready_ms $emu_ready_ms"
   echo "train_wall_ms $train_ms"
