@@ -49,3 +49,9 @@ function(lsps_sim_nao_internal target)
 endfunction()
 
 add_subdirectory(tools)
+
+# Installed with the package (find_package(lsps) then links lsps::sim; the config finds Simbody).
+install(TARGETS lsps_sim_nao EXPORT lspsTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/lsps/sim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lsps)
+install(DIRECTORY ${LSPS_NAO_DATA_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_DATADIR}/lsps/nao)
