@@ -85,9 +85,6 @@ class Executor {
     rollouts_out_ = &rollouts_out;
     last_cmd_ = initial_q_cmd_rad;
     action_.setZero(model.size.joints);
-    target_.setZero(model.size.joints);
-    lower_.setZero(model.size.joints);
-    upper_.setZero(model.size.joints);
     // Largest change of the command per tick (+inf where there is no rate limit).
     max_step_ = model.velocity_max_rad_s * model.period_s;
     phase_ = Phase::kReturning;
@@ -206,38 +203,43 @@ class Executor {
     }
     // Θ is read from the record being written: one copy of it per episode, not two.
     action_.noalias() = r.theta * model_->features.row(step_).transpose();
-    // Whole-vector limits (vectorised): reject non-finite targets per joint, then the rate limit
-    // around the previous command, then the position limits. Each clamp is counted.
-    if (model_->action_mode == ActionMode::kIncrement) {
-      target_ = last_cmd_ + action_;
-    } else {
-      target_ = action_;
-    }
-    if (!target_.allFinite()) {
-      for (int j = 0; j < model_->size.joints; ++j) {
-        if (!std::isfinite(static_cast<double>(target_(j)))) {
-          target_(j) = last_cmd_(j);
-          ++r.nonfinite_actions;
-          ++counters_.nonfinite_actions;
-        }
+    // One fused pass over the joints (a tick touches each joint's data once): target = a_t or
+    // q_{t-1} + a_t; a non-finite target holds the joint; the rate limit around the previous
+    // command, then the position limits, each counted; the record's rows are written as we go.
+    const bool increments = model_->action_mode == ActionMode::kIncrement;
+    const Scalar* action = action_.data();
+    const Scalar* max_step = max_step_.data();
+    const Scalar* pos_min = model_->position_min_rad.data();
+    const Scalar* pos_max = model_->position_max_rad.data();
+    const Scalar* meas = q_meas_rad.data();
+    Scalar* last = last_cmd_.data();
+    Scalar* action_row = r.actions.row(step_).data();
+    Scalar* cmd_row = r.q_cmd_rad.row(step_).data();
+    Scalar* meas_row = r.q_meas_rad.row(step_).data();
+    std::uint32_t rate_clamped = 0, position_clamped = 0, nonfinite = 0;
+    for (int j = 0; j < model_->size.joints; ++j) {
+      Scalar target = increments ? last[j] + action[j] : action[j];
+      if (!std::isfinite(static_cast<double>(target))) {
+        target = last[j];
+        ++nonfinite;
       }
+      const Scalar lower = last[j] - max_step[j];
+      const Scalar upper = last[j] + max_step[j];
+      rate_clamped += static_cast<std::uint32_t>((target > upper) + (target < lower));
+      target = target < lower ? lower : (target > upper ? upper : target);
+      position_clamped += static_cast<std::uint32_t>((target > pos_max[j]) + (target < pos_min[j]));
+      target = target < pos_min[j] ? pos_min[j] : (target > pos_max[j] ? pos_max[j] : target);
+      last[j] = target;
+      action_row[j] = action[j];
+      cmd_row[j] = target;
+      meas_row[j] = meas[j];
     }
-    lower_ = last_cmd_ - max_step_;
-    upper_ = last_cmd_ + max_step_;
-    const auto rate_clamped = static_cast<std::uint32_t>((target_.array() > upper_.array()).count() +
-                                                         (target_.array() < lower_.array()).count());
-    target_ = target_.cwiseMax(lower_).cwiseMin(upper_);
-    const auto position_clamped =
-        static_cast<std::uint32_t>((target_.array() > model_->position_max_rad.array()).count() +
-                                   (target_.array() < model_->position_min_rad.array()).count());
-    last_cmd_ = target_.cwiseMax(model_->position_min_rad).cwiseMin(model_->position_max_rad);
     r.velocity_clamps += rate_clamped;
     counters_.velocity_clamps += rate_clamped;
     r.position_clamps += position_clamped;
     counters_.position_clamps += position_clamped;
-    r.actions.row(step_) = action_.transpose();
-    r.q_cmd_rad.row(step_) = last_cmd_.transpose();
-    r.q_meas_rad.row(step_) = q_meas_rad.transpose();
+    r.nonfinite_actions += nonfinite;
+    counters_.nonfinite_actions += nonfinite;
     r.steps = ++step_;
     return TickStatus::kRunning;
   }
@@ -290,8 +292,6 @@ class Executor {
   RolloutChannel* rollouts_out_ = nullptr;
   RolloutRecord<Cap>* record_ = nullptr;  // the claimed slot of the running episode
   JointVector action_;
-  JointVector target_;
-  JointVector lower_, upper_;
   JointVector max_step_;
   JointVector last_cmd_;
   Phase phase_ = Phase::kHolding;
