@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <thread>
@@ -100,10 +101,14 @@ bool run_cyclictest(int seconds, int cpu, int priority, Summary& out) {
   char line[512];
   double max_us = -1;
   unsigned long long overflows = 0;
+  // Histogram rows come before "# Total:"; after it cyclictest lists overflow cycle numbers, whose
+  // wrapped lines look like rows and must not be read as bins.
+  bool in_histogram = true;
   while (std::fgets(line, sizeof(line), pipe) != nullptr) {
     unsigned bin = 0;
     unsigned long long count = 0;
-    if (line[0] != '#' && std::sscanf(line, "%u %llu", &bin, &count) == 2) {
+    if (std::strncmp(line, "# Total:", 8) == 0) in_histogram = false;
+    if (in_histogram && line[0] != '#' && std::sscanf(line, "%u %llu", &bin, &count) == 2) {
       // cyclictest bin b holds latencies in [b, b+1) µs; feed the bin's midpoint.
       for (unsigned long long i = 0; i < count; ++i) stats->add(static_cast<std::int64_t>(bin) * 1000 + 500);
     } else if (std::sscanf(line, "# Max Latencies: %lf", &max_us) == 1) {
