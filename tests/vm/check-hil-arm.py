@@ -13,36 +13,20 @@
    the wire (candump.log).
 Prints the figures; exits non-zero with every failed check listed.
 """
-import csv
-import json
 import sys
 from pathlib import Path
+
+from hil_checks import Checks, candump_frames, check_run_clean, load_run
 
 out = Path(sys.argv[1])
 joints = int(sys.argv[2])
 iterations = int(sys.argv[3])
-failures = []
-
-
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what)
-    if not cond:
-        failures.append(what)
-
-
-summary = json.loads((out / "run" / "summary.json").read_text())
-emu = json.loads((out / "emu.json").read_text())
-rows = list(csv.DictReader((out / "run" / "curve.csv").open()))
+check = Checks()
+summary, emu, rows = load_run(out)
+rt, learner, bus = summary["rt"], summary["learner"], summary.get("bus", {})
 
 # --- the run itself
-rt, learner, bus = summary["rt"], summary["learner"], summary.get("bus", {})
-check(summary["finished"] is True, "the run finished")
-check(summary["iterations_done"] == iterations, f"iterations done {summary['iterations_done']} == {iterations}")
-for key in ("rejected_nonfinite_reward", "rejected_aborted", "update_failures"):
-    check(learner[key] == 0, f"learner {key} = {learner[key]} == 0")
-for key in ("episodes_aborted", "fault_ticks", "bus_timeouts", "bus_errors", "bus_partial", "rt_heap_allocations",
-            "nonfinite_actions", "nonfinite_rewards"):
-    check(rt[key] == 0, f"rt {key} = {rt[key]} == 0")
+check_run_clean(check, summary, iterations)
 
 # --- 1. the learning curve
 metric = "eval_sum_distance_m"
@@ -90,13 +74,11 @@ for key in ("commands_while_disabled", "timeouts", "reply_send_failures", "forei
 
 # --- candump's record of the wire
 commands = replies = enables = other = 0
-for line in (out / "candump.log").read_text().splitlines():
-    parts = line.split()
-    if len(parts) != 3 or "#" not in parts[2]:
+for frame in candump_frames(out / "candump.log"):
+    if frame is None:
         other += 1
         continue
-    cid, data = parts[2].split("#", 1)
-    node = int(cid, 16)
+    node, data = frame
     if node == 0:
         replies += 1
         ok = len(data) == 12 and 1 <= int(data[:2], 16) <= joints
@@ -112,9 +94,5 @@ check(enables == joints * probes, f"candump enable frames {enables} == J x probe
 check(replies == emu["replies_sent"], f"candump replies {replies} == emulator replies sent")
 check(other == 0, f"candump: {other} unexpected lines == 0")
 
-print(f"figures: iterations {iterations}, joints {joints}, episodes {learner['episodes']}, bus cycles {cycles}, "
-      f"frames sent {bus['frames_sent']}, received {bus['frames_received']}, train wall {summary['wall_s']:.1f} s")
-if failures:
-    print(f"{len(failures)} check(s) failed")
-    sys.exit(1)
-print("all checks passed")
+check.finish(f"figures: iterations {iterations}, joints {joints}, episodes {learner['episodes']}, bus cycles {cycles}, "
+             f"frames sent {bus['frames_sent']}, received {bus['frames_received']}, train wall {summary['wall_s']:.1f} s")

@@ -15,41 +15,25 @@
    frames per plant step, one set taken per answered cycle, one reset frame per episode.
 Prints the figures; exits non-zero with every failed check listed.
 """
-import csv
-import json
 import math
 import sys
 from pathlib import Path
+
+from hil_checks import Checks, candump_frames, check_run_clean, load_run
 
 out = Path(sys.argv[1])
 rollouts = int(sys.argv[2])
 iterations = int(sys.argv[3])
 J = 25
 SENSOR_BASE, RESET_ID = 0x100, 0x10F
-failures = []
-
-
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what)
-    if not cond:
-        failures.append(what)
-
-
-summary = json.loads((out / "run" / "summary.json").read_text())
-emu = json.loads((out / "emu.json").read_text())
-rows = list(csv.DictReader((out / "run" / "curve.csv").open()))
+check = Checks()
+summary, emu, rows = load_run(out)
 rt, learner, bus = summary["rt"], summary["learner"], summary.get("bus", {})
 
 # --- the run itself
-check(summary["finished"] is True, "the run finished")
-check(summary["iterations_done"] == iterations, f"iterations done {summary['iterations_done']} == {iterations}")
+check_run_clean(check, summary, iterations)
 episodes = (iterations + 1) + iterations * rollouts  # evaluations of the mean + samples
 check(learner["episodes"] == episodes, f"learner episodes {learner['episodes']} == {episodes}")
-for key in ("rejected_nonfinite_reward", "rejected_aborted", "update_failures"):
-    check(learner[key] == 0, f"learner {key} = {learner[key]} == 0")
-for key in ("episodes_aborted", "fault_ticks", "bus_timeouts", "bus_errors", "bus_partial", "rt_heap_allocations",
-            "nonfinite_actions", "nonfinite_rewards"):
-    check(rt[key] == 0, f"rt {key} = {rt[key]} == 0")
 
 # --- 1. finite rewards, recomputed from the logged heights
 check(len(rows) == iterations + 1, f"{len(rows)} evaluations == iterations + 1")
@@ -73,13 +57,11 @@ def s24(hexbytes):
 
 commands = replies = enables = resets = other = 0
 sensor_frames = []  # (k, seq, a, b) in wire order
-for line in (out / "candump.log").read_text().splitlines():
-    parts = line.split()
-    if len(parts) != 3 or "#" not in parts[2]:
+for frame in candump_frames(out / "candump.log"):
+    if frame is None:
         other += 1
         continue
-    cid, data = parts[2].split("#", 1)
-    ident = int(cid, 16)
+    ident, data = frame
     ok = True
     if ident == 0:
         replies += 1
@@ -171,11 +153,7 @@ check(other == 0, f"candump: {other} unexpected lines == 0")
 
 evals = " ".join(f"{float(r['eval_return']):.5g}" for r in rows)
 heads = " ".join(f"{float(r['eval_head_height_m']):.6f}" for r in rows)
-print(f"figures: episodes {learner['episodes']}, bus cycles {cycles}, frames sent {bus['frames_sent']}, received "
-      f"{bus['frames_received']}, sensor frames on the wire {len(sensor_frames)} (taken {bus['sensor_frames']}), "
-      f"resets {resets}, first head over CAN {head0:.6f} m, eval returns {evals}, eval heads {heads}, "
-      f"train wall {summary['wall_s']:.1f} s")
-if failures:
-    print(f"{len(failures)} check(s) failed")
-    sys.exit(1)
-print("all checks passed")
+check.finish(f"figures: episodes {learner['episodes']}, bus cycles {cycles}, frames sent {bus['frames_sent']}, received "
+             f"{bus['frames_received']}, sensor frames on the wire {len(sensor_frames)} (taken {bus['sensor_frames']}), "
+             f"resets {resets}, first head over CAN {head0:.6f} m, eval returns {evals}, eval heads {heads}, "
+             f"train wall {summary['wall_s']:.1f} s")

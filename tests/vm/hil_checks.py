@@ -1,0 +1,59 @@
+"""What both HIL checkers (check-hil-arm.py, check-hil-nao.py) share: the check list, loading a
+run's results, the "the run itself was clean" checks, and splitting candump -L lines."""
+import csv
+import json
+import sys
+from pathlib import Path
+
+
+class Checks:
+    """Prints every check as it goes; finish() exits non-zero listing the failed ones."""
+
+    def __init__(self):
+        self.failures = []
+
+    def __call__(self, cond, what):
+        print(("ok   " if cond else "FAIL ") + what)
+        if not cond:
+            self.failures.append(what)
+
+    def finish(self, figures):
+        print(figures)
+        if self.failures:
+            print(f"{len(self.failures)} check(s) failed")
+            sys.exit(1)
+        print("all checks passed")
+
+
+def load_run(out):
+    """summary.json, the emulator's emu.json and curve.csv rows of a guest job's OUT folder."""
+    out = Path(out)
+    summary = json.loads((out / "run" / "summary.json").read_text())
+    emu = json.loads((out / "emu.json").read_text())
+    rows = list(csv.DictReader((out / "run" / "curve.csv").open()))
+    return summary, emu, rows
+
+
+def check_run_clean(check, summary, iterations):
+    """The run finished its iterations with nothing rejected, aborted, faulted or allocated."""
+    rt, learner = summary["rt"], summary["learner"]
+    check(summary["finished"] is True, "the run finished")
+    check(summary["iterations_done"] == iterations,
+          f"iterations done {summary['iterations_done']} == {iterations}")
+    for key in ("rejected_nonfinite_reward", "rejected_aborted", "update_failures"):
+        check(learner[key] == 0, f"learner {key} = {learner[key]} == 0")
+    for key in ("episodes_aborted", "fault_ticks", "bus_timeouts", "bus_errors", "bus_partial",
+                "rt_heap_allocations", "nonfinite_actions", "nonfinite_rewards"):
+        check(rt[key] == 0, f"rt {key} = {rt[key]} == 0")
+
+
+def candump_frames(path):
+    """Yields (can_id, data_hex) for each frame line of a candump -L log, or None for a line that
+    is not a frame."""
+    for line in Path(path).read_text().splitlines():
+        parts = line.split()
+        if len(parts) != 3 or "#" not in parts[2]:
+            yield None
+            continue
+        cid, data = parts[2].split("#", 1)
+        yield int(cid, 16), data
