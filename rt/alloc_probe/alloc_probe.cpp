@@ -36,6 +36,9 @@ std::uint64_t total_armed_count() noexcept { return g_total.load(std::memory_ord
 
 }  // namespace lsps::alloc_probe
 
+// Everything below is the counting hook itself: it runs inside malloc, on whichever thread
+// allocates, never as part of the tick. It is here to catch allocations on the RT path, not to make
+// any; only test programs and the lsps command link this library (rt's core never does).
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 // Declared here: GCC ships the sanitizer runtimes but not their interface headers.
 extern "C" int __sanitizer_install_malloc_and_free_hooks(
