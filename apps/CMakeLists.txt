@@ -4,38 +4,24 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 
-# The run infrastructure (settings, rollout log, policy files, curve, summary) and the training
-# driver, as a library so that tests/apps can exercise every piece without the command line.
+# The command's own parts (settings, the composition of rigs, the learner factory, the
+# subcommands) as a library, so that tests/apps reach them without the command line. The run
+# itself (threads, run folder, summary) is lsps::run; the tasks and plants are sim/'s.
 add_library(lsps_apps STATIC
-  src/crc32.cpp
-  src/atomic_file.cpp
   src/settings.cpp
-  src/logged_episode.cpp
-  src/rollout_log.cpp
-  src/policy_file.cpp
-  src/learning_curve.cpp
-  src/run_summary.cpp
-  src/progress.cpp
   src/learner_factory.cpp
-  src/learning_session.cpp
   src/arm_rig.cpp
   src/rigs.cpp
-  src/rt_thread.cpp
   src/train.cpp
   src/offline_update.cpp
   src/play.cpp
   src/cli.cpp)
 target_include_directories(lsps_apps PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lsps_apps
-  PUBLIC lsps::rt lsps::learner lsps::sim_arm lsps::alloc_probe Threads::Threads
+  PUBLIC lsps::run lsps::store lsps::learner lsps::sim_arm lsps::hal Threads::Threads
   PRIVATE tomlplusplus::tomlplusplus CLI11::CLI11 nlohmann_json::nlohmann_json
           $<BUILD_INTERFACE:lsps_warnings>)
-if(TARGET lsps_hal)
-  target_link_libraries(lsps_apps PUBLIC lsps_hal)
-  target_compile_definitions(lsps_apps PUBLIC LSPS_APPS_HAVE_HAL=1)
-else()
-  target_include_directories(lsps_apps PUBLIC ${PROJECT_SOURCE_DIR}/hal/include)
-endif()
+target_compile_definitions(lsps_apps PUBLIC LSPS_APPS_HAVE_HAL=1)
 
 # nao-stand needs sim/nao (Simbody); without it lsps still builds, with arm-ik only.
 if(TARGET lsps_sim_nao)

@@ -1,6 +1,7 @@
 # hal/: the joint bus (JointBus interface), the SocketCAN transport, the MIT-mode codec, the bus log.
 add_library(lsps_hal
   src/joint_bus.cpp
+  src/control_step.cpp
   src/can/mit_protocol.cpp
   src/can/mit_codec.cpp
   src/can/error_frame.cpp

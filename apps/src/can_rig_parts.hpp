@@ -1,6 +1,5 @@
-// Pieces every CAN rig shares (arm-ik and nao-stand with backend can): the socket and MIT codec
-// the bus refers to, the enabling probe in front of SocketCanBus, and its counters for
-// summary.json. Internal to apps/src (built only with hal).
+// Pieces every CAN rig shares (arm-ik and nao-stand with backend can): the socket and MIT codec the
+// bus refers to, and the bus's counters for summary.json. Internal to apps/src (built only with hal).
 #pragma once
 
 #include <cstdint>
@@ -13,7 +12,6 @@
 #include "lsps/hal/can/frame_socket.hpp"
 #include "lsps/hal/can/mit_codec.hpp"
 #include "lsps/hal/can/socketcan_bus.hpp"
-#include "lsps/hal/joint_bus.hpp"
 
 namespace lsps::apps {
 
@@ -23,39 +21,11 @@ struct CanParts {
   hal::can::MitCodec codec;
 };
 
-// SocketCanBus counts as a cycle's answer only replies to frames sent in that cycle, so a read()
-// without a write() before it (the silent-bus check at start, then the RT loop's first tick) would
-// wait for its deadline and count every joint stale. Such a read sends the enable frame first
-// (drives answer it with their state): it is the liveness probe, and it enables the drives right
-// before the first command, so a drive-side command watchdog (100 ms on lsps-drive-emu and the
-// mini-cheetah firmware) cannot disable them in the gap between the rig's set-up and the RT
-// thread's start (seconds in a slow VM). After that the RT loop alternates write/read.
-class EnablingCanBus final : public hal::JointBus {
- public:
-  int joints() const noexcept override { return bus.joints(); }
-  hal::BusStatus write(const hal::JointCommand& cmd) noexcept override {
-    written_ = true;
-    return bus.write(cmd);
-  }
-  hal::BusStatus read(hal::JointState& state, std::int64_t deadline_ns) noexcept override {
-    if (!written_) {
-      bus.send_special(hal::can::SpecialCommand::kEnable, -1);
-      ++enable_probes;
-    }
-    written_ = false;
-    return bus.read(state, deadline_ns);
-  }
-  hal::can::SocketCanBus bus;
-  std::uint64_t enable_probes = 0;
-
- private:
-  bool written_ = false;
-};
-
 // Opens `iface` and maps joints 0..joints-1 to node ids first_node_id + j on it (replies on the
-// host id 0): the bus behind the enabling probe. Throws std::runtime_error with a clear message.
-inline std::unique_ptr<EnablingCanBus> open_can_joints(const std::string& iface, int first_node_id, int joints,
-                                                       CanParts& parts) {
+// host id 0). The run activates the bus (enable frames) right before its RT thread starts.
+// Throws std::runtime_error with a clear message.
+inline std::shared_ptr<hal::can::SocketCanBus> open_can_joints(const std::string& iface, int first_node_id, int joints,
+                                                               CanParts& parts) {
   if (!parts.socket.open(iface.c_str()))
     throw std::runtime_error("cannot open CAN interface " + iface +
                              " (does it exist and is it up? e.g. ip link add dev vcan0 type vcan && ip link set up vcan0)");
@@ -68,22 +38,21 @@ inline std::unique_ptr<EnablingCanBus> open_can_joints(const std::string& iface,
     jc.address.reply_can_id = 0;
   }
   if (const char* err = parts.codec.configure(cc)) throw std::runtime_error(std::string("CAN joint map: ") + err);
-  auto bus = std::make_unique<EnablingCanBus>();
+  auto bus = std::make_shared<hal::can::SocketCanBus>();
   hal::can::SocketCanBusConfig bc;
   bc.interfaces = 1;
   hal::can::FrameTransport* transports[1] = {&parts.socket};
-  if (const char* err = bus->bus.init(bc, parts.codec, transports))
-    throw std::runtime_error(std::string("SocketCAN bus: ") + err);
+  if (const char* err = bus->init(bc, parts.codec, transports)) throw std::runtime_error(std::string("SocketCAN bus: ") + err);
   return bus;
 }
 
 // The bus's counters for summary.json's "bus" section (read after the RT thread stopped): the HIL
 // tests check from them that every command was answered and nothing was dropped, late or stale.
-inline std::vector<std::pair<std::string, std::uint64_t>> can_bus_counters(const EnablingCanBus& b) {
-  const hal::can::BusCounters& c = b.bus.counters();
+inline std::vector<std::pair<std::string, std::uint64_t>> can_bus_counters(const hal::can::SocketCanBus& b) {
+  const hal::can::BusCounters& c = b.counters();
   return {
       {"cycles", c.cycles},
-      {"enable_probes", b.enable_probes},
+      {"repeated_reads", c.repeated_reads},
       {"frames_sent", c.frames_sent},
       {"frames_received", c.frames_received},
       {"replies", c.replies},
@@ -101,7 +70,7 @@ inline std::vector<std::pair<std::string, std::uint64_t>> can_bus_counters(const
       {"faults_raised", c.faults_raised},
       {"partial_cycles", c.partial_cycles},
       {"timeout_cycles", c.timeout_cycles},
-      {"kernel_drops", b.bus.kernel_drops(0)},
+      {"kernel_drops", b.kernel_drops(0)},
   };
 }
 

@@ -5,6 +5,7 @@
 
 #include "lsps/apps/commands.hpp"
 #include "lsps/apps/train.hpp"
+#include "lsps/learner/store/run_folder.hpp"
 
 namespace lsps::apps {
 namespace {
@@ -147,7 +148,7 @@ int run_cli(int argc, const char* const* argv, const RigFactory& rig_factory) {
     if (*update_cmd) {
       UpdateOptions o;
       Settings base;
-      const std::filesystem::path run_settings = std::filesystem::path(rollouts).parent_path() / kSettingsFile;
+      const std::filesystem::path run_settings = std::filesystem::path(rollouts).parent_path() / learner::store::kSettingsFile;
       try {
         if (update_args.config.empty() && std::filesystem::exists(run_settings)) base = load_settings_file(run_settings);
         o.settings = update_args.resolve(base);
@@ -168,7 +169,7 @@ int run_cli(int argc, const char* const* argv, const RigFactory& rig_factory) {
       PlayOptions o;
       Settings base;
       try {
-        if (!run_dir.empty()) base = load_settings_file(std::filesystem::path(run_dir) / kSettingsFile);
+        if (!run_dir.empty()) base = load_settings_file(std::filesystem::path(run_dir) / learner::store::kSettingsFile);
         o.settings = play_args.resolve(base);
       } catch (const SettingsError& e) {
         throw CommandError(kExitUsage, e.what());

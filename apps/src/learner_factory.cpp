@@ -32,7 +32,7 @@ bool is_reward_weighted(const std::string& a) {
   return a == "peppcer" || a == "peppcer-diag" || a == "power" || a == "power-adaptive";
 }
 
-std::unique_ptr<learner::Learner> make_learner(const Settings& s, const TaskShape& shape,
+std::unique_ptr<learner::Learner> make_learner(const Settings& s, const learner::TaskShape& shape,
                                                const learner::LatentPolicy* start) {
   const std::string& a = s.run.algorithm;
   const Eigen::MatrixXd& mean0 = start ? start->mean : shape.initial_mean;
@@ -65,21 +65,5 @@ std::unique_ptr<learner::Learner> make_learner(const Settings& s, const TaskShap
   throw SettingsError("unknown algorithm " + a);
 }
 
-PolicyFile policy_snapshot(const learner::Learner& l, const Settings& s) {
-  PolicyFile p;
-  p.task = s.run.task;
-  p.algorithm = s.run.algorithm;
-  p.version = l.version();
-  if (const auto* rw = dynamic_cast<const learner::RewardWeightedLearner*>(&l)) {
-    p.policy = rw->policy();
-    if (s.run.algorithm == "power" || s.run.algorithm == "power-adaptive")
-      p.policy.projection.resize(p.policy.mean.rows(), 0);
-  } else {
-    p.policy.mean = l.mean_theta();
-    p.policy.projection.resize(p.policy.mean.rows(), 0);
-    p.policy.variance = Eigen::VectorXd::Zero(p.policy.mean.rows());
-  }
-  return p;
-}
 
 }  // namespace lsps::apps

@@ -1,28 +1,16 @@
-// Task nao-stand on backend sim: the Simbody NAO (sim::NaoPlant) in its own thread behind a
-// hal::JointBus that exchanges commands and replies with the RT thread through lock-free SPSC
-// mailboxes, in lockstep: each write() is one control period of the plant, the next read() returns
-// its reply (or times out). Simbody allocates on every step, which is why it never runs on the RT
-// thread. The reward is sim::OneLegStandReward on the plant's sensors at the episode's end.
-//
-// This is a thin adapter inside apps/ until sim provides sim::PlantBus (then this file switches to
-// it); the RT side is the same either way: a JointBus.
-#include <sys/prctl.h>
-#include <time.h>
-
-#include <algorithm>
-#include <cstdio>
-#include <atomic>
+// Task nao-stand: sim::OneLegStandTask on the Simbody NAO in-process (sim::PlantBus, lockstep with
+// a virtual clock, or paced in real time) or over SocketCAN (lsps-drive-emu --plant nao
+// --sensor-frames, or a robot with such sensor boards).
 #include <cmath>
-#include <exception>
-#include <thread>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
 
-#include "lsps/apps/doorbell.hpp"
-#include "lsps/apps/nao_rig.hpp"
+#include "lsps/apps/rig.hpp"
 #include "lsps/hal/clock.hpp"
-#include "lsps/rt/spsc_queue.hpp"
-#include "lsps/sim/nao_plant.hpp"
 #include "lsps/sim/filmstrip.hpp"
 #include "lsps/sim/one_leg_stand.hpp"
+#include "lsps/sim/one_leg_stand_task.hpp"
 #include "lsps/sim/plant_bus.hpp"
 #ifdef LSPS_APPS_HAVE_HAL
 #include <poll.h>
@@ -33,229 +21,6 @@
 
 namespace lsps::apps {
 namespace {
-
-void short_pause() noexcept {
-  timespec ts{0, 2'000};
-  ::nanosleep(&ts, nullptr);
-}
-
-struct PlantCommand {
-  hal::JointCommand command{};
-  bool reset = false;  // back to the saved StandInit state first, then step
-};
-struct PlantReply {
-  hal::JointState state{};
-  sim::NaoSensors sensors{};
-};
-
-// The plant's thread: owns the NaoPlant (one Simbody System per thread), answers every command.
-class PlantThread {
- public:
-  explicit PlantThread(const sim::NaoPlantConfig& config) {
-    thread_ = std::thread([this, config] { run(config); });
-    while (!ready_.load(std::memory_order_acquire)) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    if (error_) {
-      thread_.join();
-      std::rethrow_exception(error_);
-    }
-  }
-  ~PlantThread() {
-    stop_.store(true, std::memory_order_release);
-    command_bell.ring();
-    if (thread_.joinable()) thread_.join();
-  }
-  PlantThread(const PlantThread&) = delete;
-  PlantThread& operator=(const PlantThread&) = delete;
-
-  rt::SpscQueue<PlantCommand, 4> commands;
-  rt::SpscQueue<PlantReply, 4> replies;
-  Doorbell command_bell, reply_bell;
-  // Constant after construction (read by the rig set-up).
-  std::array<double, sim::kNaoJoints> lower{}, upper{}, max_velocity{};
-  sim::NaoGains gains{};
-  double standinit_head_m = 0.0;
-  std::uint64_t steps = 0, resets = 0;
-  std::atomic<std::uint64_t> failures{0};  // plant steps that threw (state reset)
-
- private:
-  void run(const sim::NaoPlantConfig& config) {
-    ::prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);  // µs-scale polling sleeps, not 50 µs
-    std::unique_ptr<sim::NaoPlant> plant;
-    try {
-      plant = std::make_unique<sim::NaoPlant>(config);
-      lower = plant->lower_limits_rad();
-      upper = plant->upper_limits_rad();
-      max_velocity = plant->max_velocity_rad_s();
-      gains = plant->config().gains;
-      standinit_head_m = plant->sensors().head_height_m;
-      publish(*plant);
-    } catch (...) {
-      error_ = std::current_exception();
-      ready_.store(true, std::memory_order_release);
-      return;
-    }
-    ready_.store(true, std::memory_order_release);
-    while (!stop_.load(std::memory_order_acquire)) {
-      const std::uint32_t seen = command_bell.count();
-      PlantCommand* c = commands.try_peek();
-      if (c == nullptr) {
-        command_bell.wait(seen, hal::monotonic_ns() + 20'000'000);  // wakes to check stop_ too
-        continue;
-      }
-      bool failed = false;
-      try {
-        if (c->reset) {
-          plant->reset();
-          ++resets;
-        }
-        plant->step(c->command);
-        ++steps;
-      } catch (const std::exception&) {
-        // The integrator gave up (a violent motion drove the state to NaN): the plant goes back
-        // to StandInit and this reply reports every joint faulted, so the executor aborts the
-        // episode (counted, rejected by the learner) and continues.
-        failures.fetch_add(1, std::memory_order_relaxed);
-        plant->reset();
-        failed = true;
-      }
-      commands.release();
-      publish(*plant, failed);
-    }
-  }
-  void publish(const sim::NaoPlant& plant, bool failed = false) {
-    PlantReply* r = nullptr;
-    while ((r = replies.try_claim()) == nullptr && !stop_.load(std::memory_order_acquire)) short_pause();
-    if (r == nullptr) return;
-    plant.read(r->state);
-    r->state.stamp_ns = hal::monotonic_ns();
-    r->sensors = plant.sensors();
-    if (failed)
-      for (int j = 0; j < r->state.joints; ++j) r->state.status[static_cast<std::size_t>(j)] = hal::JointStatus::kFault;
-    replies.publish();
-    reply_bell.ring();
-  }
-
-  std::thread thread_;
-  std::atomic<bool> ready_{false}, stop_{false};
-  std::exception_ptr error_;
-};
-
-class NaoPlantBus final : public hal::JointBus {
- public:
-  explicit NaoPlantBus(PlantThread& plant) : plant_(plant) {}
-  int joints() const noexcept override { return sim::kNaoJoints; }
-
-  hal::BusStatus write(const hal::JointCommand& cmd) noexcept override {
-    PlantCommand* slot = plant_.commands.try_claim();
-    if (slot == nullptr) return hal::BusStatus::kError;  // the plant fell behind
-    slot->command = cmd;
-    slot->reset = reset_pending_;
-    reset_pending_ = false;
-    plant_.commands.publish();
-    plant_.command_bell.ring();
-    ++outstanding_;
-    return hal::BusStatus::kOk;
-  }
-
-  hal::BusStatus read(hal::JointState& state, std::int64_t deadline_ns) noexcept override {
-    for (;;) {
-      const std::uint32_t seen = plant_.reply_bell.count();
-      if (PlantReply* r = plant_.replies.try_peek()) {
-        latest_ = *r;
-        plant_.replies.release();
-        if (outstanding_ > 0) --outstanding_;
-        if (outstanding_ == 0) break;  // the reply to the newest command
-        continue;
-      }
-      if (outstanding_ == 0 && have_state_) break;  // nothing asked since the last reply
-      if (hal::monotonic_ns() > deadline_ns) {
-        state = latest_.state;
-        for (int j = 0; j < sim::kNaoJoints; ++j) state.status[static_cast<std::size_t>(j)] = hal::JointStatus::kStale;
-        return hal::BusStatus::kTimeout;
-      }
-      plant_.reply_bell.wait(seen, deadline_ns);
-    }
-    have_state_ = true;
-    state = latest_.state;
-    return state.any_fault() ? hal::BusStatus::kPartial : hal::BusStatus::kOk;
-  }
-
-  void request_reset() noexcept { reset_pending_ = true; }
-  const sim::NaoSensors& sensors() const noexcept { return latest_.sensors; }
-
- private:
-  PlantThread& plant_;
-  PlantReply latest_{};
-  int outstanding_ = 0;
-  bool have_state_ = false;
-  bool reset_pending_ = false;
-};
-
-// What the task needs from the plant beyond the joint bus: the task sensors and the episode reset.
-class PlantAccess {
- public:
-  virtual ~PlantAccess() = default;
-  virtual void refresh() noexcept {}  // once per tick, after the bus read
-  virtual const sim::NaoSensors& sensors() const noexcept = 0;
-  virtual void request_reset() noexcept = 0;
-};
-
-class OwnBusAccess final : public PlantAccess {
- public:
-  explicit OwnBusAccess(NaoPlantBus& bus) : bus_(bus) {}
-  const sim::NaoSensors& sensors() const noexcept override { return bus_.sensors(); }
-  void request_reset() noexcept override { bus_.request_reset(); }
-
- private:
-  NaoPlantBus& bus_;
-};
-
-class SimPlantBusAccess final : public PlantAccess {
- public:
-  explicit SimPlantBusAccess(sim::PlantBus& bus) : bus_(bus) {}
-  void refresh() noexcept override { bus_.read_task_sensors(sensors_); }
-  const sim::NaoSensors& sensors() const noexcept override { return sensors_; }
-  void request_reset() noexcept override { bus_.request_reset(); }
-
- private:
-  sim::PlantBus& bus_;
-  sim::NaoSensors sensors_{};
-};
-
-// sim::PlantBus in lockstep answers a read() only for a command written since the last read (a
-// second read without a write waits for the deadline). The RT loop reads once at start (the
-// silent-bus check) and then once more before its first write: this wrapper answers such a read
-// with the last state instead of a timeout.
-class LockstepReadOnce final : public hal::JointBus {
- public:
-  explicit LockstepReadOnce(std::unique_ptr<sim::PlantBus> inner) : inner_(std::move(inner)) {}
-  int joints() const noexcept override { return inner_->joints(); }
-  hal::BusStatus write(const hal::JointCommand& cmd) noexcept override {
-    const hal::BusStatus st = inner_->write(cmd);
-    if (st == hal::BusStatus::kOk) written_ = true;
-    return st;
-  }
-  hal::BusStatus read(hal::JointState& state, std::int64_t deadline_ns) noexcept override {
-    if (!written_ && have_state_) {
-      state = last_;
-      return hal::BusStatus::kOk;
-    }
-    const hal::BusStatus st = inner_->read(state, deadline_ns);
-    if (st == hal::BusStatus::kOk || st == hal::BusStatus::kPartial) {
-      last_ = state;
-      have_state_ = true;
-    }
-    written_ = false;
-    return st;
-  }
-  sim::PlantBus& inner() noexcept { return *inner_; }
-
- private:
-  std::unique_ptr<sim::PlantBus> inner_;
-  hal::JointState last_{};
-  bool written_ = false;
-  bool have_state_ = false;
-};
 
 #ifdef LSPS_APPS_HAVE_HAL
 namespace sensor = hal::can::sensor;
@@ -274,7 +39,7 @@ struct SensorCounters {
   std::uint64_t receive_errors = 0;
 };
 
-// nao-stand over SocketCAN: the 25 joints behind the enabling probe (EnablingCanBus, as arm-ik),
+// nao-stand over SocketCAN: the 25 joints (hal::can::SocketCanBus, activated by the run),
 // plus the sensor channel of hal/can/sensor_protocol.hpp on a second raw socket of the same
 // interface (filtered to the 4 sensor ids, as a robot's IMU / foot boards would be a separate
 // node): after each answered write() the read() waits, up to the same deadline, for the 4 frames
@@ -282,9 +47,11 @@ struct SensorCounters {
 // command of an episode (the emulator resets the plant before it applies that command).
 class NaoCanBus final : public hal::JointBus {
  public:
-  NaoCanBus(std::unique_ptr<EnablingCanBus> joints_bus, hal::can::RawCanSocket& sensor_socket, std::uint32_t base_id)
+  NaoCanBus(std::shared_ptr<hal::can::SocketCanBus> joints_bus, hal::can::RawCanSocket& sensor_socket, std::uint32_t base_id)
       : joints_(std::move(joints_bus)), socket_(sensor_socket), base_id_(base_id) {}
   int joints() const noexcept override { return joints_->joints(); }
+  hal::BusStatus activate() noexcept override { return joints_->activate(); }
+  hal::BusStatus deactivate() noexcept override { return joints_->deactivate(); }
 
   hal::BusStatus write(const hal::JointCommand& cmd) noexcept override {
     drain_late();
@@ -313,7 +80,7 @@ class NaoCanBus final : public hal::JointBus {
   const sensor::Readings& readings() const noexcept { return readings_; }
   bool fresh() const noexcept { return fresh_; }
   const SensorCounters& sensor_counters() const noexcept { return counters_; }
-  const EnablingCanBus& joint_bus() const noexcept { return *joints_; }
+  const hal::can::SocketCanBus& joint_bus() const noexcept { return *joints_; }
   std::uint64_t sensor_kernel_drops() const noexcept { return socket_.kernel_drops(); }
 
  private:
@@ -382,7 +149,7 @@ class NaoCanBus final : public hal::JointBus {
     return true;
   }
 
-  std::unique_ptr<EnablingCanBus> joints_;
+  std::shared_ptr<hal::can::SocketCanBus> joints_;
   hal::can::RawCanSocket& socket_;
   std::uint32_t base_id_;
   sensor::Readings readings_{}, pending_{};
@@ -395,7 +162,7 @@ class NaoCanBus final : public hal::JointBus {
 
 // The task's sensors from the CAN sensor frames. A cycle whose set did not arrive gives NaN
 // heights, so an episode that ends on one gets a NaN reward (rejected and counted by the learner).
-class CanSensorAccess final : public PlantAccess {
+class CanSensorAccess final : public sim::NaoSensorSource {
  public:
   explicit CanSensorAccess(NaoCanBus& bus) : bus_(bus) {}
   void refresh() noexcept override {
@@ -422,64 +189,9 @@ class CanSensorAccess final : public PlantAccess {
 struct NaoCanParts {
   CanParts joints;
   hal::can::RawCanSocket sensors;
+  std::unique_ptr<CanSensorAccess> source;  // the task's sensors, read from the bus
 };
 #endif
-
-class NaoStandTask final : public RtTask {
- public:
-  NaoStandTask(std::unique_ptr<PlantAccess> plant, const sim::OneLegStandReward& reward, const sim::NaoGains& gains,
-               double standinit_head_m)
-      : plant_(std::move(plant)), reward_(reward), gains_(gains), standinit_head_m_(standinit_head_m) {}
-
-  void observe(const hal::JointState&) noexcept override { plant_->refresh(); }
-
-  double step_reward(int t, const JointVector&, const JointVector&) noexcept override {
-    const double head = plant_->sensors().head_height_m;
-    min_head_m_ = t == 0 ? head : std::min(min_head_m_, head);
-    return 0.0;  // episodic task: everything is in the terminal reward (paper eq. 25)
-  }
-  double terminal_reward(const JointVector&) noexcept override {
-    const sim::NaoSensors& s = plant_->sensors();
-    last_ = s;
-    min_head_m_ = std::min(min_head_m_, s.head_height_m);
-    return reward_(s);
-  }
-  int episode_metrics(double* out, int capacity) noexcept override {
-    if (capacity < 7) return 0;
-    const double head = last_.head_height_m;
-    const double right_min = last_.right_foot_height_m;
-    out[0] = head;
-    out[1] = sim::right_foot_clearance_m(last_);
-    out[2] = sim::left_foot_clearance_m(last_);
-    out[3] = right_min;
-    out[4] = min_head_m_;
-    out[5] = head / standinit_head_m_;
-    out[6] = (right_min >= 0.05 && head >= 0.95 * standinit_head_m_) ? 1.0 : 0.0;
-    return 7;
-  }
-  void fill_command(const JointVector& q_cmd_rad, hal::JointCommand& cmd) noexcept override {
-    cmd.joints = sim::kNaoJoints;
-    for (int j = 0; j < sim::kNaoJoints; ++j) {
-      const auto k = static_cast<std::size_t>(j);
-      cmd.position_rad[k] = q_cmd_rad(j);
-      cmd.velocity_rad_s[k] = 0.0;
-      cmd.kp_Nm_per_rad[k] = gains_.kp_Nm_per_rad[k];
-      cmd.kd_Nm_s_per_rad[k] = gains_.kd_Nm_s_per_rad[k];
-      cmd.torque_ff_Nm[k] = 0.0;
-    }
-  }
-  void episode_started() noexcept override { plant_->request_reset(); }
-
- private:
-  std::unique_ptr<PlantAccess> plant_;
-  sim::OneLegStandReward reward_;
-  sim::NaoGains gains_;
-  double standinit_head_m_;
-  double min_head_m_ = 0.0;
-  sim::NaoSensors last_{};
-};
-
-}  // namespace
 
 sim::OneLegStandReward nao_reward(const Settings& s) {
   sim::OneLegStandReward r;
@@ -490,52 +202,54 @@ sim::OneLegStandReward nao_reward(const Settings& s) {
   return r;
 }
 
-TaskRig make_nao_sim_rig(const Settings& s) {
-  TaskRig rig;
-  sim::NaoPlantConfig pc;
-  pc.control_period_s = 1.0 / s.rt.control_rate_hz;
-  // The plant's constants (limits, gains, the StandInit head height) from a plant of the same
-  // configuration; the bus's plant runs in its own thread.
-  auto plant = std::make_shared<PlantThread>(pc);
+// The executor's model with the NAO's limits and StandInit; increments as actions (the paper).
+Rig nao_rig_base(const Settings& s, const sim::NaoPlantConstants& k) {
+  Rig rig;
   rig.model = base_executor_model(s);
   rig.model->action_mode = rt::ActionMode::kIncrement;  // the change of the joint angles (the paper)
   rig.model->reset_mode = rt::ResetMode::kJumpToStart;  // the plant resets itself at each episode start
   for (int j = 0; j < sim::kNaoJoints; ++j) {
-    const auto k = static_cast<std::size_t>(j);
-    rig.model->position_min_rad(j) = plant->lower[k];
-    rig.model->position_max_rad(j) = plant->upper[k];
-    rig.model->velocity_max_rad_s(j) = plant->max_velocity[k];
-    rig.model->start_posture_rad(j) = sim::kStandInit[k];
+    const auto i = static_cast<std::size_t>(j);
+    rig.model->position_min_rad(j) = k.lower_rad[i];
+    rig.model->position_max_rad(j) = k.upper_rad[i];
+    rig.model->velocity_max_rad_s(j) = k.max_velocity_rad_s[i];
+    rig.model->start_posture_rad(j) = sim::kStandInit[i];
   }
   if (const rt::Status st = rig.model->validate(); !rt::ok(st))
     throw std::runtime_error(std::string("NAO executor model: ") + rt::to_string(st));
   rig.shape = task_shape(s);
-  const sim::NaoGains gains = plant->gains;
-  const double head0 = plant->standinit_head_m;
-  if (s.nao.plant_bus == "sim") {
-    // sim's own PlantBus (spins, then yields, while it waits).
-    sim::PlantBusConfig bc;
-    bc.mode = s.rt.clock == "steady" ? sim::PlantBusMode::kPaced : sim::PlantBusMode::kLockstep;
-    bc.plant = pc;
-    bc.lockstep_timeout_ns = static_cast<std::int64_t>(s.rt.bus_timeout_s * 1e9);
-    auto bus = std::make_unique<sim::PlantBus>(bc);
-    sim::PlantBus& inner = *bus;
-    auto wrapped = std::make_unique<LockstepReadOnce>(std::move(bus));
-    rig.task = std::make_unique<NaoStandTask>(std::make_unique<SimPlantBusAccess>(inner), nao_reward(s), gains, head0);
-    rig.bus = std::move(wrapped);
-    plant.reset();
-  } else {
-    if (s.rt.clock == "steady")
-      throw SettingsError("nao.plant_bus = \"apps\" runs in lockstep only: use rt.clock = \"virtual\", or nao.plant_bus = \"sim\"");
-    auto bus = std::make_unique<NaoPlantBus>(*plant);
-    rig.task = std::make_unique<NaoStandTask>(std::make_unique<OwnBusAccess>(*bus), nao_reward(s), gains, head0);
-    rig.bus = std::move(bus);
-    rig.keepalive = plant;
-  }
-  rig.metric_names = nao_metric_names();
+  rig.metric_names.assign(std::begin(sim::kOneLegStandMetricNames), std::end(sim::kOneLegStandMetricNames));
   rig.primary_metric = "right_foot_min_m";
   rig.lockstep = s.rt.clock != "steady";
+  return rig;
+}
+
+sim::NaoPlantConfig plant_config(const Settings& s) {
+  sim::NaoPlantConfig pc;
+  pc.control_period_s = 1.0 / s.rt.control_rate_hz;
+  return pc;
+}
+
+}  // namespace
+
+Rig make_nao_sim_rig(const Settings& s) {
+  sim::PlantBusConfig bc;
+  bc.mode = s.rt.clock == "steady" ? sim::PlantBusMode::kPaced : sim::PlantBusMode::kLockstep;
+  bc.plant = plant_config(s);
+  auto bus = std::make_shared<sim::PlantBus>(bc);  // the run's one Simbody NAO
+  Rig rig = nao_rig_base(s, bus->constants());
+  const sim::NaoPlantConstants& k = bus->constants();
+  rig.task = std::make_shared<sim::OneLegStandTask>(*bus, nao_reward(s), k.gains, k.standinit_head_m);
+  const sim::PlantBus* probe = bus.get();
+  rig.bus_counters = [probe]() -> std::vector<std::pair<std::string, std::uint64_t>> {
+    return {{"plant_steps", probe->plant_steps()},
+            {"plant_failures", probe->plant_failures()},
+            {"dropped_commands", probe->dropped_commands()},
+            {"timeouts", probe->timeouts()}};
+  };
+  rig.bus = std::move(bus);
   const std::string mode = s.nao.filmstrip_mode;
+  const sim::NaoPlantConfig pc = bc.plant;
   rig.filmstrip = [s, pc, mode](const Eigen::MatrixXd& theta, const std::string& png) {
     sim::OneLegStandSettings ols;
     ols.steps = task_steps(s);
@@ -560,52 +274,35 @@ TaskRig make_nao_sim_rig(const Settings& s) {
 }
 
 #ifdef LSPS_APPS_HAVE_HAL
-// nao-stand over SocketCAN (HIL against lsps-drive-emu --plant nao --sensor-frames, or a robot
-// with such sensor boards): 25 drives, node ids can.first_node_id + j on can.interface in the
+// nao-stand over SocketCAN: 25 drives, node ids can.first_node_id + j on can.interface in the
 // NaoJoint order, the servo gains of NaoGains::standard() in every command, the task sensors from
 // the sensor frames (base id 0x100), the plant reset by the reset frame at each episode start.
-TaskRig make_nao_can_rig(const Settings& s) {
+Rig make_nao_can_rig(const Settings& s) {
   if (s.can.first_node_id + sim::kNaoJoints - 1 > 255)
     throw SettingsError("CAN joint map: node ids can.first_node_id .. + 24 must be <= 255");
-  TaskRig rig;
   // The model's constants (joint limits, gains, the settled StandInit head height for the
   // head_fraction metric) from a local plant of the same tables; the plant that moves is across
   // the bus. Nothing of this local plant reaches the reward.
-  sim::NaoPlantConfig pc;
-  pc.control_period_s = 1.0 / s.rt.control_rate_hz;
-  std::array<double, sim::kNaoJoints> lower{}, upper{}, vmax{};
-  sim::NaoGains gains;
-  double head0 = 0.0;
+  sim::NaoPlantConstants k;
   {
-    const sim::NaoPlant constants(pc);
-    lower = constants.lower_limits_rad();
-    upper = constants.upper_limits_rad();
-    vmax = constants.max_velocity_rad_s();
-    gains = constants.config().gains;
-    head0 = constants.sensors().head_height_m;
+    const sim::NaoPlant constants(plant_config(s));
+    k.lower_rad = constants.lower_limits_rad();
+    k.upper_rad = constants.upper_limits_rad();
+    k.max_velocity_rad_s = constants.max_velocity_rad_s();
+    k.gains = constants.config().gains;
+    k.standinit_head_m = constants.sensors().head_height_m;
   }
   auto parts = std::make_shared<NaoCanParts>();
   auto joints_bus = open_can_joints(s.can.interface, s.can.first_node_id, sim::kNaoJoints, parts->joints);
   if (!parts->sensors.open(s.can.interface.c_str()))
     throw std::runtime_error("cannot open a second socket on CAN interface " + s.can.interface + " for the sensor frames");
   hal::can::ReceiveFilter filter;
-  for (int k = 0; k < sensor::kFrames; ++k) filter.ids[filter.id_count++] = sensor::kDefaultBaseId + static_cast<std::uint32_t>(k);
+  for (int f = 0; f < sensor::kFrames; ++f) filter.ids[filter.id_count++] = sensor::kDefaultBaseId + static_cast<std::uint32_t>(f);
   if (!parts->sensors.set_filter(filter)) throw std::runtime_error("CAN sensor socket: could not set the receive filter");
-  auto bus = std::make_unique<NaoCanBus>(std::move(joints_bus), parts->sensors, sensor::kDefaultBaseId);
-  rig.model = base_executor_model(s);
-  rig.model->action_mode = rt::ActionMode::kIncrement;
-  rig.model->reset_mode = rt::ResetMode::kJumpToStart;  // the reset frame puts the plant back
-  for (int j = 0; j < sim::kNaoJoints; ++j) {
-    const auto k = static_cast<std::size_t>(j);
-    rig.model->position_min_rad(j) = lower[k];
-    rig.model->position_max_rad(j) = upper[k];
-    rig.model->velocity_max_rad_s(j) = vmax[k];
-    rig.model->start_posture_rad(j) = sim::kStandInit[k];
-  }
-  if (const rt::Status st = rig.model->validate(); !rt::ok(st))
-    throw std::runtime_error(std::string("NAO executor model: ") + rt::to_string(st));
-  rig.shape = task_shape(s);
-  rig.task = std::make_unique<NaoStandTask>(std::make_unique<CanSensorAccess>(*bus), nao_reward(s), gains, head0);
+  auto bus = std::make_shared<NaoCanBus>(std::move(joints_bus), parts->sensors, sensor::kDefaultBaseId);
+  parts->source = std::make_unique<CanSensorAccess>(*bus);
+  Rig rig = nao_rig_base(s, k);
+  rig.task = std::make_shared<sim::OneLegStandTask>(*parts->source, nao_reward(s), k.gains, k.standinit_head_m);
   const NaoCanBus* probe = bus.get();
   rig.bus_counters = [probe] {
     auto c = can_bus_counters(probe->joint_bus());
@@ -624,17 +321,11 @@ TaskRig make_nao_can_rig(const Settings& s) {
     return c;
   };
   rig.bus = std::move(bus);
-  rig.metric_names = nao_metric_names();
-  rig.primary_metric = "right_foot_min_m";
-  rig.lockstep = s.rt.clock != "steady";
   rig.keepalive = parts;
   return rig;
 }
+#else
+Rig make_nao_can_rig(const Settings&) { throw SettingsError("nao-stand over CAN needs hal/ in this build"); }
 #endif
-
-std::vector<std::string> nao_metric_names() {
-  return {"head_height_m", "right_foot_m", "left_foot_m", "right_foot_min_m", "min_head_height_m",
-          "head_fraction", "success"};
-}
 
 }  // namespace lsps::apps

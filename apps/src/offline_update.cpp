@@ -2,11 +2,16 @@
 
 #include "lsps/apps/commands.hpp"
 #include "lsps/apps/learner_factory.hpp"
-#include "lsps/apps/policy_file.hpp"
-#include "lsps/apps/rollout_log.hpp"
+#include "lsps/learner/store/policy_file.hpp"
+#include "lsps/learner/store/rollout_log.hpp"
 #include "lsps/apps/train.hpp"
 
 namespace lsps::apps {
+
+using namespace learner::store;  // the run-folder files
+using learner::EpisodeKind;
+using learner::LoggedEpisode;
+using learner::TaskShape;
 
 UpdateReport offline_update(const UpdateOptions& o) {
   Settings s = o.settings;
@@ -65,7 +70,7 @@ UpdateReport offline_update(const UpdateOptions& o) {
   }
   const learner::Result r = l->update(batch);
   if (!r) throw CommandError(kExitRun, "the update failed, nothing written: " + r.error);
-  PolicyFile out = policy_snapshot(*l, s);
+  PolicyFile out = policy_snapshot(*l, s.run.task, s.run.algorithm);
   out.version = pf.version + 1;
   try {
     write_policy_file(o.out, out);

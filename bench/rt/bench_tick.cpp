@@ -60,7 +60,7 @@ void BM_ExecutorTick(benchmark::State& state) {
   for (auto _ : state) {
     const rt::TickStatus s = rig.exec->tick(q_meas, true, reward, q_cmd);
     benchmark::DoNotOptimize(q_cmd.data());
-    if (s != rt::TickStatus::kRunning) {
+    if (s != rt::TickStatus::kRunning && s != rt::TickStatus::kEpisodeStarted) {
       state.PauseTiming();
       rig.refill();
       state.ResumeTiming();

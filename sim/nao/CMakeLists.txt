@@ -12,6 +12,7 @@ add_library(lsps_sim_nao STATIC
   src/nao_model.cpp
   src/nao_plant.cpp
   src/one_leg_stand.cpp
+  src/one_leg_stand_task.cpp
   src/plant_bus.cpp
   src/filmstrip.cpp
   src/filmstrip_headless.cpp

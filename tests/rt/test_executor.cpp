@@ -67,7 +67,7 @@ TEST(Executor, AbsoluteModeCommandsThetaPhiAndRecordsEverything) {
   ASSERT_TRUE(f.params->try_push(ep));
   EXPECT_EQ(f.tick(), TickStatus::kReturning);  // jump to start, then hold
   for (int t = 0; t < 10; ++t) {
-    EXPECT_EQ(f.tick(), TickStatus::kRunning);
+    EXPECT_EQ(f.tick(), t == 0 ? TickStatus::kEpisodeStarted : TickStatus::kRunning);
     // Independent computation of a_t = Θ φ_t from the table row.
     for (int j = 0; j < 3; ++j) {
       double a = 0;
@@ -99,7 +99,7 @@ TEST(Executor, IncrementModeIntegratesActionsFromTheStartPosture) {
   f.tick();
   double q0 = 0.5, q1 = -0.25;
   for (int t = 0; t < 8; ++t) {
-    ASSERT_EQ(f.tick(), TickStatus::kRunning);
+    ASSERT_EQ(f.tick(), t == 0 ? TickStatus::kEpisodeStarted : TickStatus::kRunning);
     const auto phi = f.model.features.row(t);
     q0 += 0.01 * (phi(0) + phi(1) + phi(2));
     q1 += 0.01 * (phi(0) + phi(1)) - 0.03 * phi(2);
@@ -181,7 +181,7 @@ TEST(Executor, HoldsThePostureAndCountsLearnerLateWhenNothingIsQueued) {
   }
   EXPECT_EQ(f.exec->counters().learner_late_ticks, 25u);
   ASSERT_TRUE(f.params->try_push(f.episode(3, 0.0)));
-  EXPECT_EQ(f.tick(), TickStatus::kRunning);  // starts in the same tick the params arrive
+  EXPECT_EQ(f.tick(), TickStatus::kEpisodeStarted);  // starts in the same tick the params arrive
 }
 
 TEST(Executor, FullRolloutChannelHoldsInsteadOfLosingData) {
@@ -211,7 +211,7 @@ TEST(Executor, WrongSizedOrNonFiniteParamsAreRejectedNeverRun) {
   ASSERT_TRUE(f.params->try_push(nan_ep));
   ASSERT_TRUE(f.params->try_push(f.episode(3, 0.1)));
   f.tick();
-  EXPECT_EQ(f.tick(), TickStatus::kRunning);
+  EXPECT_EQ(f.tick(), TickStatus::kEpisodeStarted);
   EXPECT_EQ(f.exec->episode_id(), 3u);
   EXPECT_EQ(f.exec->counters().params_rejected, 2u);
 }
@@ -222,7 +222,7 @@ TEST(Executor, BusFaultAbortsTheEpisodeHoldsAndRecovers) {
   ASSERT_EQ(f.exec->init(f.model, *f.params, *f.rollouts, f.q_meas), Status::kOk);
   ASSERT_TRUE(f.params->try_push(f.episode(1, 0.5)));
   f.tick();
-  for (int i = 0; i < 4; ++i) ASSERT_EQ(f.tick(), TickStatus::kRunning);
+  for (int i = 0; i < 4; ++i) ASSERT_EQ(f.tick(), i == 0 ? TickStatus::kEpisodeStarted : TickStatus::kRunning);
   const JV held = f.q_cmd;
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(f.tick(false), TickStatus::kFault);

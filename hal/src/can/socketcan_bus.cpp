@@ -213,6 +213,13 @@ void SocketCanBus::clear_faults() noexcept {
 
 BusStatus SocketCanBus::read(JointState& state, std::int64_t deadline_ns) noexcept {
   if (codec_ == nullptr) return BusStatus::kClosed;
+  // The JointBus contract: nothing sent since the last read (no write, no special command) -> the
+  // latest state, at once; no cycle is counted and no joint goes stale for a question not asked.
+  if (!collecting_ && pending_count_ == 0 && have_latest_) {
+    state = latest_;
+    ++counters_.repeated_reads;
+    return latest_status_;
+  }
   ++counters_.cycles;
   const std::int64_t mono_minus_real = monotonic_ns() - realtime_ns();
   int budget = config_.max_frames_per_read;
@@ -286,7 +293,24 @@ BusStatus SocketCanBus::read(JointState& state, std::int64_t deadline_ns) noexce
   if (result == BusStatus::kPartial) ++counters_.partial_cycles;
   closed_ = false;
   transport_error_ = false;
+  latest_ = state;
+  latest_status_ = result == BusStatus::kOk || result == BusStatus::kPartial ? result : BusStatus::kPartial;
+  have_latest_ = true;
   return result;
+}
+
+BusStatus SocketCanBus::activate() noexcept {
+  clear_faults();
+  // The drives answer the enable frame with their state: the next read() collects those answers.
+  return send_special(SpecialCommand::kEnable, -1);
+}
+
+BusStatus SocketCanBus::deactivate() noexcept {
+  const BusStatus st = send_special(SpecialCommand::kDisable, -1);
+  // Sends the frames now (read() flushes the queue) and takes the drives' last answers.
+  JointState last;
+  read(last, monotonic_ns() + 20'000'000);
+  return st;
 }
 
 }  // namespace lsps::hal::can

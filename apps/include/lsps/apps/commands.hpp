@@ -6,7 +6,8 @@
 #include <string>
 
 #include "lsps/apps/rig.hpp"
-#include "lsps/apps/run_summary.hpp"
+#include "lsps/run/play.hpp"
+#include "lsps/run/summary.hpp"
 #include "lsps/apps/settings.hpp"
 
 namespace lsps::apps {
@@ -33,11 +34,7 @@ struct PlayOptions {
   std::string filmstrip;  // "": none
   RigFactory rig_factory; // empty: make_rig
 };
-struct PlayReport {
-  std::vector<double> returns;
-  std::vector<std::pair<std::string, double>> metrics;  // of the last episode
-  RtReport rt;
-};
+using run::PlayReport;
 PlayReport play(const PlayOptions& o);  // throws CommandError
 
 // The lsps command line (main() calls this; tests call it with their own rig factory).

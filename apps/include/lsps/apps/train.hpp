@@ -1,9 +1,6 @@
-// `lsps train`: one learning run. The main thread prepares the run folder and the rig, then runs
-// two threads — the RT thread (rt_thread.hpp) and the learner thread (this file: drains finished
-// rollouts lock-free, logs them, updates, publishes the next EpisodeParams) — and writes the
-// learning curve and the summary at the end. `--resume DIR` replays DIR's rollout log through a
-// fresh learning session (same settings, same seed), which rebuilds the interrupted state exactly,
-// and continues from there.
+// `lsps train`: the command's settings → a rig (task × backend) and a learner → run::train (the
+// library runs the RT thread, the learner thread and the run folder). `--resume DIR` reads DIR's
+// settings.toml and lets run::Run replay the rollout log.
 #pragma once
 
 #include <filesystem>
@@ -11,10 +8,14 @@
 #include <string>
 
 #include "lsps/apps/rig.hpp"
-#include "lsps/apps/run_summary.hpp"
 #include "lsps/apps/settings.hpp"
+#include "lsps/run/error.hpp"
+#include "lsps/run/options.hpp"
+#include "lsps/run/summary.hpp"
 
 namespace lsps::apps {
+
+using run::RunSummary;
 
 // An error the command reports with a message and a non-zero exit code.
 struct CommandError : std::runtime_error {
@@ -25,14 +26,8 @@ inline constexpr int kExitUsage = 2;    // bad command line, settings, config or
 inline constexpr int kExitBackend = 3;  // the bus is silent or the backend cannot start
 inline constexpr int kExitRun = 4;      // the run failed (I/O, a log of other settings, the task)
 
-// Run-folder file names.
-inline constexpr const char* kSettingsFile = "settings.toml";
-inline constexpr const char* kRolloutLogFile = "rollouts.lsrl";
-inline constexpr const char* kPolicyDir = "policies";
-inline constexpr const char* kLatestPolicyFile = "policy.lsps";
-inline constexpr const char* kEventsFile = "events.log";
-
-std::filesystem::path policy_path(const std::filesystem::path& dir, std::uint64_t version);
+// The exit code of a library error.
+int exit_code_of(const run::RunError& e);
 
 struct TrainOptions {
   Settings settings;                 // a new run (ignored with resume_dir)
@@ -45,8 +40,10 @@ struct TrainOptions {
 // Throws CommandError.
 RunSummary train(const TrainOptions& options);
 
-// Checks at start that the bus answers: one read with the settings' timeout. Throws CommandError
-// (kExitBackend) naming the backend when no joint answered.
-void require_live_bus(hal::JointBus& bus, const Settings& s, hal::JointState& state);
+// The library's loop options from the command's settings.
+run::LoopOptions loop_options(const Settings& s);
+
+// Where the bus is, for the silent-bus message.
+std::string backend_hint(const Settings& s);
 
 }  // namespace lsps::apps

@@ -61,11 +61,26 @@ enum class BusStatus : std::uint8_t {
 
 const char* to_string(BusStatus s) noexcept;
 
+// The contract every bus keeps (our SocketCAN bus, the simulated plant bus, a user's own robot):
+//  * Lifecycle (as ros2_control's on_activate / on_deactivate): activate() enables the drives and
+//    asks each joint for its state; deactivate() disables them. Nothing is enabled as a side effect
+//    of a read or a write. A bus with nothing to enable (a kinematic model) keeps the defaults.
+//  * read(state, deadline) answers the reply to the last write() — or, when nothing was written
+//    since the last read (before the first write, or right after activate()), the latest state it
+//    has, at once if it has one. It never waits past the deadline.
+//  * Faults are reported per joint (JointStatus::kFault), never hidden; the run decides what to do
+//    (abort the episode, hold, re-enable, stop).
+//  * Episode starts and ends are the executor's (rt::TickStatus), not the bus's business.
 class JointBus {
  public:
   virtual ~JointBus() = default;
   // Number of joints this bus serves (fixed after construction).
   virtual int joints() const noexcept = 0;
+  // Enables the drives (and clears latched faults where the drive supports it). Not RT: called
+  // before the RT loop starts, and by the run's fault policy to re-enable drives that answer again.
+  virtual BusStatus activate() noexcept { return BusStatus::kOk; }
+  // Disables the drives (they stop holding). Called when a run ends, however it ends.
+  virtual BusStatus deactivate() noexcept { return BusStatus::kOk; }
   // Sends one command to every joint. Bounded time, never blocks on the far side.
   virtual BusStatus write(const JointCommand& cmd) noexcept = 0;
   // Collects replies until every joint answered or until deadline_ns (CLOCK_MONOTONIC), whichever

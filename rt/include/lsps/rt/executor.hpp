@@ -32,6 +32,7 @@ namespace lsps::rt {
 enum class Phase : std::uint8_t { kHolding, kRunning, kReturning, kFault };
 
 enum class TickStatus : std::uint8_t {
+  kEpisodeStarted, // this tick began an episode: its command is the episode's first action
   kRunning,        // an action of the current episode was commanded
   kEpisodeDone,    // this tick closed an episode and published its rollout
   kHolding,        // holding, nothing to run yet (learner late or back-pressure counted)
@@ -118,7 +119,10 @@ class Executor {
         break;
       case Phase::kReturning: result = return_to_start(); break;
       case Phase::kHolding:
-        result = try_begin_episode() ? run_step(q_meas_rad, task) : TickStatus::kHolding;
+        if (try_begin_episode()) {
+          result = run_step(q_meas_rad, task);
+          if (result == TickStatus::kRunning) result = TickStatus::kEpisodeStarted;
+        }
         break;
       case Phase::kRunning: result = run_step(q_meas_rad, task); break;
     }

@@ -64,6 +64,7 @@ struct BusCounters {
   std::uint64_t polls = 0;               // ppoll() calls
   std::uint64_t partial_cycles = 0;
   std::uint64_t timeout_cycles = 0;
+  std::uint64_t repeated_reads = 0;      // reads with nothing sent since the last: the latest state
   std::uint64_t malformed() const noexcept {
     return wrong_length + unknown_id + unknown_drive + remote_frames + extended_frames;
   }
@@ -85,6 +86,10 @@ class SocketCanBus final : public JointBus {
   int joints() const noexcept override { return joints_; }
   BusStatus write(const JointCommand& cmd) noexcept override;
   BusStatus read(JointState& state, std::int64_t deadline_ns) noexcept override;
+  // Lifecycle: clears latched faults and sends the enable frame to every joint (their answers are
+  // the next read's state); deactivate() sends the disable frame and flushes it (up to 20 ms).
+  BusStatus activate() noexcept override;
+  BusStatus deactivate() noexcept override;
 
   // Enable / disable / set-zero for one joint (or all with joint = -1), through the same queue.
   BusStatus send_special(SpecialCommand s, int joint = -1) noexcept;
@@ -131,6 +136,9 @@ class SocketCanBus final : public JointBus {
   std::int64_t newest_stamp_ns_ = 0;
   bool closed_ = false;
   bool collecting_ = false;  // true between write() and the end of read(): replies count as fresh
+  JointState latest_{};  // what the last collecting read returned (a read with nothing sent repeats it)
+  BusStatus latest_status_ = BusStatus::kTimeout;
+  bool have_latest_ = false;
   bool transport_error_ = false;
 
   BusCounters counters_{};

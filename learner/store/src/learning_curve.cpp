@@ -1,0 +1,99 @@
+#include "lsps/learner/store/learning_curve.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "lsps/learner/store/atomic_file.hpp"
+
+namespace lsps::learner::store {
+namespace {
+
+std::string num(double v) {
+  if (std::isnan(v)) return "nan";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+double metric_of(const IterationPoint& p, const std::string& name) {
+  for (const auto& [n, v] : p.eval_metrics)
+    if (n == name) return v;
+  return std::nan("");
+}
+
+std::string quote_for_shell(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+}  // namespace
+
+std::string curve_csv(const std::vector<IterationPoint>& history, const std::vector<std::string>& metric_names) {
+  std::ostringstream out;
+  out << "iteration,rollouts,policy_version,eval_return,batch_mean_return,batch_max_return,best_return,wall_s,update_ok";
+  for (const auto& m : metric_names) out << ",eval_" << m;
+  out << '\n';
+  for (const IterationPoint& p : history) {
+    out << p.iteration << ',' << p.rollouts << ',' << p.policy_version << ',' << num(p.eval_return) << ','
+        << num(p.batch_mean_return) << ',' << num(p.batch_max_return) << ',' << num(p.best_return) << ','
+        << num(p.wall_s) << ',' << (p.update_ok ? 1 : 0);
+    for (const auto& m : metric_names) out << ',' << num(metric_of(p, m));
+    out << '\n';
+  }
+  return out.str();
+}
+
+void write_curve_csv(const std::filesystem::path& dir, const std::vector<IterationPoint>& history,
+                     const std::vector<std::string>& metric_names) {
+  write_file_atomically(dir / "curve.csv", curve_csv(history, metric_names));
+}
+
+bool plot_curve(const std::filesystem::path& csv, const std::filesystem::path& png, const std::string& title,
+                const std::vector<std::string>& metric_names, const std::string& primary_metric,
+                std::string& error) {
+  int metric_column = 0;  // gnuplot columns are 1-based; the metrics start at column 10
+  for (std::size_t i = 0; i < metric_names.size(); ++i)
+    if (metric_names[i] == primary_metric) metric_column = 10 + static_cast<int>(i);
+  const bool lower = metric_column > 0;
+  const std::filesystem::path script = png.string() + ".gp";
+  {
+    std::ofstream gp(script);
+    gp << "set terminal pngcairo size 900," << (lower ? 800 : 450) << " font 'sans,10' noenhanced\n"
+       << "set output '" << png.string() << "'\n"
+       << "set datafile separator ','\nset datafile missing 'nan'\nset grid\nset key bottom right\n"
+       << "set xlabel 'rollouts'\n";
+    if (lower) gp << "set multiplot layout 2,1 title '" << title << "'\n";
+    else gp << "set title '" << title << "'\n";
+    gp << "set ylabel 'return'\n"
+       << "plot '" << csv.string() << "' using 2:4 with linespoints pt 7 ps 0.4 title 'mean policy (evaluation)', "
+       << "'' using 2:5 with lines title 'batch mean', '' using 2:7 with lines dt 2 title 'best so far'\n";
+    if (lower) {
+      gp << "set ylabel '" << primary_metric << "'\nset key top left\n"
+         << "plot '" << csv.string() << "' using 2:" << metric_column << " with linespoints pt 7 ps 0.4 title '" << primary_metric
+         << " (mean policy)'\n"
+         << "unset multiplot\n";
+    }
+  }
+  const std::string cmd = "gnuplot " + quote_for_shell(script.string()) + " 2>&1";
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) {
+    error = "cannot run gnuplot";
+    return false;
+  }
+  std::string output;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, p) != nullptr) output += buf;
+  const int rc = ::pclose(p);
+  std::filesystem::remove(script);
+  if (rc != 0) {
+    error = "gnuplot failed (" + std::to_string(rc) + "): " + output;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace lsps::learner::store

@@ -1,0 +1,234 @@
+#include "lsps/learner/store/rollout_log.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+#include "lsps/learner/store/atomic_file.hpp"
+#include "lsps/learner/store/byte_codec.hpp"
+#include "lsps/learner/store/crc32.hpp"
+
+namespace lsps::learner::store {
+namespace {
+
+constexpr char kFileMagic[8] = {'L', 'S', 'P', 'S', 'R', 'L', 'O', 'G'};
+constexpr std::uint32_t kRecordMagic = 0x31435252u;  // "RRC1" little-endian
+constexpr std::size_t kHeaderBytes = 16;
+constexpr std::uint32_t kMaxPayload = 256u << 20;
+
+enum Flags : std::uint32_t {
+  kCompleted = 1u << 0,
+  kAborted = 1u << 1,
+  kRewardNonfinite = 1u << 2,
+  kRejected = 1u << 3,
+};
+
+std::string file_header() {
+  ByteWriter w;
+  for (char c : kFileMagic) w.put(c);
+  w.put(kRolloutLogVersion);
+  w.put(std::uint32_t{0});
+  return w.bytes();
+}
+
+[[noreturn]] void io_fail(const std::string& what, const std::filesystem::path& p) {
+  throw std::runtime_error(what + " " + p.string() + ": " + std::strerror(errno));
+}
+
+}  // namespace
+
+std::string encode_episode(const LoggedEpisode& e) {
+  ByteWriter w;
+  w.put(static_cast<std::uint32_t>(e.kind));
+  std::uint32_t flags = 0;
+  if (e.completed) flags |= kCompleted;
+  if (e.aborted) flags |= kAborted;
+  if (e.reward_nonfinite) flags |= kRewardNonfinite;
+  if (e.rejected) flags |= kRejected;
+  w.put(flags);
+  w.put(e.episode_id);
+  w.put(e.policy_version);
+  w.put(e.iteration);
+  w.put(e.wall_s);
+  w.put_matrix(e.theta);
+  w.put_matrix(e.latent_z);
+  w.put_matrix(e.noise_e);
+  w.put_matrix(e.rewards);
+  w.put(e.terminal_reward);
+  w.put_matrix(e.actions);
+  w.put_matrix(e.q_cmd_rad);
+  w.put_matrix(e.q_meas_rad);
+  w.put_matrix(e.start_q_cmd_rad);
+  w.put(e.position_clamps);
+  w.put(e.velocity_clamps);
+  w.put(e.nonfinite_actions);
+  w.put(static_cast<std::uint32_t>(e.metrics.size()));
+  for (const auto& [name, value] : e.metrics) {
+    w.put_string(name);
+    w.put(value);
+  }
+  return w.bytes();
+}
+
+LoggedEpisode decode_episode(const std::string& payload) {
+  ByteReader r(payload.data(), payload.size());
+  LoggedEpisode e;
+  const auto kind = r.get<std::uint32_t>();
+  if (kind > 1) throw std::runtime_error("unknown episode kind " + std::to_string(kind));
+  e.kind = static_cast<EpisodeKind>(kind);
+  const auto flags = r.get<std::uint32_t>();
+  e.completed = flags & kCompleted;
+  e.aborted = flags & kAborted;
+  e.reward_nonfinite = flags & kRewardNonfinite;
+  e.rejected = flags & kRejected;
+  e.episode_id = r.get<std::uint64_t>();
+  e.policy_version = r.get<std::uint64_t>();
+  e.iteration = r.get<std::uint64_t>();
+  e.wall_s = r.get<double>();
+  e.theta = r.get_matrix();
+  e.latent_z = r.get_matrix();
+  e.noise_e = r.get_matrix();
+  e.rewards = r.get_matrix();
+  e.terminal_reward = r.get<double>();
+  e.actions = r.get_matrix();
+  e.q_cmd_rad = r.get_matrix();
+  e.q_meas_rad = r.get_matrix();
+  e.start_q_cmd_rad = r.get_matrix();
+  e.position_clamps = r.get<std::uint32_t>();
+  e.velocity_clamps = r.get<std::uint32_t>();
+  e.nonfinite_actions = r.get<std::uint32_t>();
+  const auto n_metrics = r.get<std::uint32_t>();
+  for (std::uint32_t i = 0; i < n_metrics; ++i) {
+    std::string name = r.get_string();
+    const double v = r.get<double>();
+    e.metrics.emplace_back(std::move(name), v);
+  }
+  if (!r.at_end()) throw std::runtime_error("record longer than its contents");
+  return e;
+}
+
+RolloutLogScan scan_rollout_log(const std::filesystem::path& path) {
+  const std::string bytes = read_whole_file(path);
+  if (bytes.size() < kHeaderBytes || std::memcmp(bytes.data(), kFileMagic, 8) != 0)
+    throw std::runtime_error(path.string() + " is not an lsps rollout log (bad header)");
+  std::uint32_t version = 0;
+  std::memcpy(&version, bytes.data() + 8, 4);
+  if (version != kRolloutLogVersion)
+    throw std::runtime_error(path.string() + ": rollout log format version " + std::to_string(version) +
+                             ", this lsps reads version " + std::to_string(kRolloutLogVersion));
+  RolloutLogScan scan;
+  std::size_t pos = kHeaderBytes;
+  while (pos < bytes.size()) {
+    const std::size_t left = bytes.size() - pos;
+    auto stop = [&](const std::string& why) {
+      scan.tail_problem = why + " at byte " + std::to_string(pos);
+      scan.dropped_bytes = left;
+    };
+    if (left < 12) {
+      stop("torn record header");
+      break;
+    }
+    std::uint32_t magic = 0, length = 0;
+    std::memcpy(&magic, bytes.data() + pos, 4);
+    std::memcpy(&length, bytes.data() + pos + 4, 4);
+    if (magic != kRecordMagic || length > kMaxPayload) {
+      stop("damaged record header");
+      break;
+    }
+    if (left < 12 + static_cast<std::size_t>(length)) {
+      stop("torn record (" + std::to_string(left) + " of " + std::to_string(12 + length) + " bytes)");
+      break;
+    }
+    std::uint32_t stored_crc = 0;
+    std::memcpy(&stored_crc, bytes.data() + pos + 8 + length, 4);
+    const std::string payload = bytes.substr(pos + 8, length);
+    if (crc32(payload) != stored_crc) {
+      stop("checksum mismatch");
+      break;
+    }
+    try {
+      scan.episodes.push_back(decode_episode(payload));
+    } catch (const std::exception& ex) {
+      stop(std::string("undecodable record (") + ex.what() + ")");
+      break;
+    }
+    pos += 12 + length;
+  }
+  scan.valid_bytes = pos;  // the start of the first bad record, or the end of the file
+  return scan;
+}
+
+RolloutLogWriter RolloutLogWriter::create(const std::filesystem::path& path) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) io_fail("cannot create rollout log", path);
+  std::FILE* f = ::fdopen(fd, "wb");
+  if (f == nullptr) {
+    ::close(fd);
+    io_fail("cannot open rollout log", path);
+  }
+  RolloutLogWriter w(f, path);
+  const std::string header = file_header();
+  if (std::fwrite(header.data(), 1, header.size(), f) != header.size() || std::fflush(f) != 0)
+    io_fail("cannot write rollout log", path);
+  w.sync();
+  sync_directory(path.parent_path());
+  return w;
+}
+
+RolloutLogWriter RolloutLogWriter::append_after(const std::filesystem::path& path, std::uint64_t valid_bytes) {
+  if (::truncate(path.c_str(), static_cast<off_t>(valid_bytes)) != 0)
+    io_fail("cannot truncate the torn tail of", path);
+  std::FILE* f = std::fopen(path.c_str(), "ab");
+  if (f == nullptr) io_fail("cannot open rollout log", path);
+  RolloutLogWriter w(f, path);
+  w.sync();
+  return w;
+}
+
+RolloutLogWriter::RolloutLogWriter(RolloutLogWriter&& o) noexcept
+    : file_(o.file_), path_(std::move(o.path_)), records_(o.records_) {
+  o.file_ = nullptr;
+}
+
+RolloutLogWriter& RolloutLogWriter::operator=(RolloutLogWriter&& o) noexcept {
+  if (this != &o) {
+    if (file_ != nullptr) std::fclose(file_);
+    file_ = o.file_;
+    path_ = std::move(o.path_);
+    records_ = o.records_;
+    o.file_ = nullptr;
+  }
+  return *this;
+}
+
+RolloutLogWriter::~RolloutLogWriter() {
+  if (file_ != nullptr) {
+    std::fflush(file_);
+    ::fdatasync(::fileno(file_));
+    std::fclose(file_);
+  }
+}
+
+void RolloutLogWriter::append(const LoggedEpisode& e) {
+  const std::string payload = encode_episode(e);
+  ByteWriter head;
+  head.put(kRecordMagic);
+  head.put(static_cast<std::uint32_t>(payload.size()));
+  const std::uint32_t crc = crc32(payload);
+  // One buffered write of the whole record, then fflush: the kernel has it before the next episode.
+  std::string record = head.bytes();
+  record += payload;
+  record.append(reinterpret_cast<const char*>(&crc), sizeof crc);
+  if (std::fwrite(record.data(), 1, record.size(), file_) != record.size() || std::fflush(file_) != 0)
+    io_fail("cannot append to rollout log", path_);
+  ++records_;
+}
+
+void RolloutLogWriter::sync() {
+  if (std::fflush(file_) != 0 || ::fdatasync(::fileno(file_)) != 0) io_fail("cannot sync rollout log", path_);
+}
+
+}  // namespace lsps::learner::store

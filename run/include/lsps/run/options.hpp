@@ -1,0 +1,44 @@
+// How a run is driven: the run folder, the schedule, the RT loop. Everything a task or a robot
+// does not decide. apps/ fills this in from its settings; a control stack from its own.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "lsps/learner/learning_session.hpp"
+#include "lsps/rt/realtime.hpp"
+
+namespace lsps::run {
+
+struct LoopOptions {
+  bool steady_clock = false;         // CLOCK_MONOTONIC at the control rate; false: virtual (lockstep)
+  double control_rate_hz = 100.0;
+  double read_budget_fraction = 0.5; // steady clock: a read's deadline is this fraction of the period
+  double bus_timeout_s = 0.5;        // the silent-bus check at start, and the lockstep read deadline
+  bool request_realtime = false;     // SCHED_FIFO / affinity / mlockall (steady clock only)
+  rt::RealtimeRequest realtime;
+};
+
+struct RunOptions {
+  std::filesystem::path folder;      // the run folder (created; must not hold another run)
+  bool resume = false;               // continue the run in `folder` (replays its rollout log)
+  int iterations = 100;              // policy updates in total
+  bool evaluate = true;              // run the noise-free mean policy after every update (the curve)
+  std::uint64_t seed = 1;            // the sampling stream of the schedule
+  // Written as settings.toml of a new run (the caller's own settings, whatever they are; lsps
+  // reads it back on --resume). Empty: none written.
+  std::string settings_text;
+  // Names for the policy files, the summary and the curve's title.
+  std::string task_name = "task", algorithm_name = "learner", backend_name = "bus";
+  // Where the bus is, for the silent-bus message (e.g. "on can0 (is the drive powered?)").
+  std::string bus_hint;
+  LoopOptions loop;
+  bool quiet = false;                // no progress line on stderr
+  bool plot = true;                  // curve.png with gnuplot (the CSV is always written)
+  // Called on the learner thread after every evaluated policy (for a host's own progress display).
+  std::function<void(const learner::IterationPoint&)> on_iteration;
+};
+
+}  // namespace lsps::run

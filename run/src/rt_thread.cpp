@@ -1,0 +1,110 @@
+#include "rt_thread.hpp"
+
+#include <sys/prctl.h>
+#include <time.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "lsps/alloc_probe.hpp"
+#include "lsps/hal/clock.hpp"
+#include "lsps/rt/clock.hpp"
+#include "lsps/rt/periodic_loop.hpp"
+
+namespace lsps::run {
+namespace {
+
+template <class Clock>
+void loop_with(Clock& clock, const LoopOptions& cfg, std::int64_t period_ns, hal::JointBus& bus,
+               hal::ControlStep& step, const std::atomic<bool>& stop, const std::atomic<bool>& abort,
+               rt::LoopStats& stats_out) noexcept {
+  rt::PeriodicLoop<Clock> loop(clock, period_ns);
+  const auto budget_ns = static_cast<std::int64_t>(cfg.read_budget_fraction * static_cast<double>(period_ns));
+  const auto lockstep_timeout_ns = static_cast<std::int64_t>(cfg.bus_timeout_s * 1e9);
+  loop.run(
+      [&](const rt::TickInfo& info) noexcept {
+        if (abort.load(std::memory_order_relaxed)) return false;
+        const std::int64_t deadline = cfg.steady_clock ? info.deadline_ns + budget_ns
+                                                       : hal::monotonic_ns() + lockstep_timeout_ns;
+        step.cycle(bus, deadline);
+        const rt::Phase phase = step.executor().phase();
+        // No episode in flight: a stop may end the loop here (holding, or faulted drives).
+        if (phase == rt::Phase::kHolding || phase == rt::Phase::kFault) {
+          if (stop.load(std::memory_order_acquire)) return false;
+          if (!cfg.steady_clock && phase == rt::Phase::kHolding) {
+            // Virtual time runs as fast as the plant: give the learner the CPU while we hold.
+            timespec pause{0, 20'000};
+            ::nanosleep(&pause, nullptr);
+          }
+        }
+        return true;
+      },
+      0, nullptr);
+  stats_out = loop.stats();
+}
+
+}  // namespace
+
+void fill_counters(const hal::ControlStep& step, RtReport& report) noexcept {
+  const rt::ExecutorCounters& c = step.executor().counters();
+  report.learner_late_ticks = c.learner_late_ticks;
+  report.rollout_backpressure_ticks = c.rollout_backpressure_ticks;
+  report.params_rejected = c.params_rejected;
+  report.episodes_started = c.episodes_started;
+  report.episodes_completed = c.episodes_completed;
+  report.episodes_aborted = c.episodes_aborted;
+  report.fault_ticks = c.fault_ticks;
+  report.position_clamps = c.position_clamps;
+  report.velocity_clamps = c.velocity_clamps;
+  report.nonfinite_actions = c.nonfinite_actions;
+  report.nonfinite_rewards = c.nonfinite_rewards;
+  const hal::ControlStepCounters& b = step.counters();
+  report.bus_timeouts = b.bus_timeouts;
+  report.bus_errors = b.bus_errors;
+  report.bus_partial = b.bus_partial;
+  if (report.ticks == 0) report.ticks = b.ticks;
+}
+
+void run_rt_thread(const LoopOptions& cfg, hal::JointBus& bus, hal::ControlStep& step,
+                   const std::atomic<bool>& stop, const std::atomic<bool>& abort, RtReport& report) noexcept {
+  report.clock = cfg.steady_clock ? "steady" : "virtual";
+  report.control_rate_hz = cfg.control_rate_hz;
+  if (cfg.steady_clock && cfg.request_realtime) {
+    const rt::RealtimeReport granted = rt::make_current_thread_realtime(cfg.realtime);
+    char text[512];
+    granted.describe(text, sizeof text);
+    report.realtime = text;
+    if (!granted.all_granted()) std::fprintf(stderr, "lsps: warning: %s\n", text);
+  } else {
+    report.realtime = cfg.steady_clock ? "SCHED_FIFO not requested" : "virtual clock (lockstep), not real-time";
+  }
+  // Lockstep: the bus read waits for the plant in µs; the default 50 µs timer slack would stretch
+  // every one of those waits.
+  if (!cfg.steady_clock) ::prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);
+  const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / cfg.control_rate_hz));
+  // The histograms (2 × 80 kB) live on the heap, allocated before the probe is armed.
+  auto stats_holder = std::make_unique<rt::LoopStats>();
+  rt::LoopStats& stats = *stats_holder;
+  lsps::alloc_probe::arm_this_thread();
+  if (cfg.steady_clock) {
+    rt::SteadyClock clock;
+    loop_with(clock, cfg, period_ns, bus, step, stop, abort, stats);
+  } else {
+    rt::VirtualClock clock(hal::monotonic_ns());
+    loop_with(clock, cfg, period_ns, bus, step, stop, abort, stats);
+  }
+  lsps::alloc_probe::disarm_this_thread();
+  report.rt_heap_allocations = lsps::alloc_probe::this_thread_count();
+  report.ticks = stats.ticks;
+  report.deadline_misses = stats.overruns;
+  report.missed_periods = stats.missed_periods;
+  report.latency_min_ns = stats.wake_latency.min_ns();
+  report.latency_max_ns = stats.wake_latency.max_ns();
+  report.latency_mean_ns = stats.wake_latency.mean_ns();
+  report.latency_p99_us = stats.wake_latency.percentile_us(0.99);
+  report.latency_p999_us = stats.wake_latency.percentile_us(0.999);
+  fill_counters(step, report);
+}
+
+}  // namespace lsps::run

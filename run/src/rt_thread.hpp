@@ -1,0 +1,25 @@
+// The RT thread of a run (internal to lsps::run): rt::PeriodicLoop on the steady clock at the
+// control rate, or on the virtual clock in lockstep with a simulated plant, calling
+// hal::ControlStep::cycle (bus.read → task → executor.tick → bus.write) once per period. It never
+// waits for the learner: the executor holds the posture and counts "learner late". The allocation
+// probe is armed for the whole loop.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+
+#include "lsps/hal/control_step.hpp"
+#include "lsps/run/options.hpp"
+#include "lsps/run/summary.hpp"
+
+namespace lsps::run {
+
+// Runs until `stop` is set while the executor holds or is faulted (no episode in flight), or until
+// `abort` is set. Fills `report` (loop statistics, executor and bus counters, RT allocations).
+void run_rt_thread(const LoopOptions& loop, hal::JointBus& bus, hal::ControlStep& step,
+                   const std::atomic<bool>& stop, const std::atomic<bool>& abort, RtReport& report) noexcept;
+
+// The executor's and the step's counters into `report` (also for a step-wise run).
+void fill_counters(const hal::ControlStep& step, RtReport& report) noexcept;
+
+}  // namespace lsps::run

@@ -1,0 +1,323 @@
+#include "lsps/run/run.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "lsps/hal/clock.hpp"
+#include "lsps/learner/store/atomic_file.hpp"
+#include "lsps/learner/store/learning_curve.hpp"
+#include "lsps/learner/store/policy_file.hpp"
+#include "lsps/learner/store/rollout_log.hpp"
+#include "lsps/learner/store/run_folder.hpp"
+#include "lsps/run/progress.hpp"
+#include "rt_thread.hpp"
+
+namespace fs = std::filesystem;
+
+namespace lsps::run {
+
+namespace store = learner::store;
+
+namespace {
+
+double steady_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+int previous_sessions(const fs::path& dir) {
+  try {
+    const auto j = nlohmann::json::parse(store::read_whole_file(dir / "summary.json"));
+    return j.value("sessions", 1);
+  } catch (...) {
+    return 1;
+  }
+}
+
+}  // namespace
+
+struct Run::State {
+  Rig& rig;
+  RunOptions opt;
+  fs::path dir;
+  std::unique_ptr<store::FolderLock> lock;
+  std::unique_ptr<learner::LearningSession> session;
+  std::unique_ptr<store::EventLog> events;
+  std::unique_ptr<ProgressLine> progress;
+  std::unique_ptr<store::RolloutLogWriter> log;
+  // Preallocated before the RT side starts; the RT side touches nothing else of the run.
+  std::unique_ptr<hal::RunExecutor::ParamsChannel> params;
+  std::unique_ptr<hal::RunExecutor::RolloutChannel> rollouts;
+  std::unique_ptr<hal::MetricsChannel> metrics;
+  std::unique_ptr<hal::RunExecutor> exec;
+  std::deque<hal::EpisodeMetrics> pending_metrics;
+  RunSummary summary;
+  double t0 = 0.0;
+  double prior_wall_s = 0.0;
+  std::uint64_t samples_before = 0;
+  bool started = false;
+  bool finished = false;
+
+  State(Rig& r, const RunOptions& o) : rig(r), opt(o), dir(o.folder) {}
+
+  void save_policy() {
+    const store::PolicyFile p = store::policy_snapshot(session->learner(), opt.task_name, opt.algorithm_name);
+    store::write_policy_file(store::policy_path(dir, p.version), p);
+    store::write_policy_file(dir / store::kLatestPolicyFile, p);
+  }
+
+  void fill_results() {
+    RunSummary& sum = summary;
+    sum.counters = session->counters();
+    sum.iterations_done = session->round();
+    const auto& h = session->history();
+    sum.first_eval_return = h.empty() ? std::nan("") : h.front().eval_return;
+    sum.final_eval_return = std::nan("");
+    sum.final_metrics.clear();
+    for (auto it = h.rbegin(); it != h.rend(); ++it) {
+      if (std::isfinite(it->eval_return)) {
+        sum.final_eval_return = it->eval_return;
+        sum.final_metrics = it->eval_metrics;
+        break;
+      }
+    }
+    sum.best_return = session->best_return();
+  }
+
+  // The metrics of episode `id` from the RT side (they are published in the tick that closes the
+  // episode, right before its rollout; waits up to 1 s for a slow publisher).
+  bool find_metrics(std::uint64_t id, hal::EpisodeMetrics& out) {
+    const double give_up = steady_s() + 1.0;
+    for (;;) {
+      while (hal::EpisodeMetrics* m = metrics->try_peek()) {
+        pending_metrics.push_back(*m);
+        metrics->release();
+      }
+      for (auto it = pending_metrics.begin(); it != pending_metrics.end(); ++it)
+        if (it->episode_id == id) {
+          out = *it;
+          pending_metrics.erase(it);
+          return true;
+        }
+      if (steady_s() > give_up) return false;
+      std::this_thread::sleep_for(std::chrono::microseconds(20));
+    }
+  }
+};
+
+Run::Run(Rig& rig, std::unique_ptr<learner::Learner> learner, const RunOptions& options)
+    : s_(std::make_unique<State>(rig, options)) {
+  State& s = *s_;
+  try {
+    validate_rig(rig);
+  } catch (const std::exception& e) {
+    throw RunError(ErrorKind::kSettings, e.what());
+  }
+  if (!learner) throw RunError(ErrorKind::kSettings, "no learner");
+  if (options.iterations < 1) throw RunError(ErrorKind::kSettings, "iterations must be >= 1");
+  const fs::path& dir = s.dir;
+  if (options.resume) {
+    if (!fs::exists(dir / store::kRolloutLogFile))
+      throw RunError(ErrorKind::kSettings, "cannot resume " + dir.string() + ": no " + store::kRolloutLogFile);
+  } else {
+    std::error_code ec;
+    if (fs::exists(dir / store::kRolloutLogFile) || fs::exists(dir / store::kSettingsFile))
+      throw RunError(ErrorKind::kSettings, "run folder " + dir.string() +
+                                               " already holds a run: continue it with --resume, or choose another --out");
+    fs::create_directories(dir / store::kPolicyDir, ec);
+    if (ec) throw RunError(ErrorKind::kRun, "cannot create run folder " + dir.string() + ": " + ec.message());
+  }
+  try {
+    s.lock = std::make_unique<store::FolderLock>(dir);
+  } catch (const std::exception& e) {
+    throw RunError(ErrorKind::kRun, e.what());
+  }
+  try {
+    s.session = std::make_unique<learner::LearningSession>(std::move(learner), options.iterations, options.evaluate,
+                                                           options.seed);
+  } catch (const std::exception& e) {
+    throw RunError(ErrorKind::kSettings, std::string("cannot build the learning session: ") + e.what());
+  }
+  s.summary.command = "train";
+  s.summary.task = options.task_name;
+  s.summary.algorithm = options.algorithm_name;
+  s.summary.backend = options.backend_name;
+  s.events = std::make_unique<store::EventLog>(dir / store::kEventsFile);
+  s.progress = std::make_unique<ProgressLine>(stderr, options.quiet);
+  try {
+    if (options.resume) {
+      const store::RolloutLogScan scan = store::scan_rollout_log(dir / store::kRolloutLogFile);
+      for (learner::LoggedEpisode e : scan.episodes) {
+        s.session->replay(e);
+        s.prior_wall_s = e.wall_s;
+      }
+      s.summary.replayed_episodes = scan.episodes.size();
+      s.summary.dropped_tail_bytes = scan.dropped_bytes;
+      s.summary.sessions = previous_sessions(dir) + 1;
+      s.log = std::make_unique<store::RolloutLogWriter>(
+          store::RolloutLogWriter::append_after(dir / store::kRolloutLogFile, scan.valid_bytes));
+      s.events->line("resume: replayed " + std::to_string(scan.episodes.size()) + " episodes (" +
+                     std::to_string(s.session->round()) + " updates)" +
+                     (scan.dropped_bytes ? "; dropped " + std::to_string(scan.dropped_bytes) +
+                                               " bytes of a torn tail (" + scan.tail_problem + ")"
+                                         : std::string("; the log ended cleanly")));
+      if (!options.quiet)
+        s.progress->message("lsps: resuming " + dir.string() + ": " + std::to_string(scan.episodes.size()) +
+                            " episodes replayed, " + std::to_string(s.session->round()) + " updates" +
+                            (scan.dropped_bytes ? ", torn tail of " + std::to_string(scan.dropped_bytes) + " bytes dropped"
+                                                : ""));
+      if (!fs::exists(store::policy_path(dir, s.session->learner().version()))) s.save_policy();
+    } else {
+      if (!options.settings_text.empty()) store::write_file_atomically(dir / store::kSettingsFile, options.settings_text);
+      s.log = std::make_unique<store::RolloutLogWriter>(store::RolloutLogWriter::create(dir / store::kRolloutLogFile));
+      s.save_policy();
+      s.events->line("new run: task " + options.task_name + ", algorithm " + options.algorithm_name + ", backend " +
+                     options.backend_name);
+    }
+  } catch (const RunError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw RunError(ErrorKind::kRun, (options.resume ? "cannot resume " : "cannot start ") + dir.string() + ": " + e.what());
+  }
+  s.fill_results();
+  write_summary(dir, s.summary);
+
+  s.params = std::make_unique<hal::RunExecutor::ParamsChannel>();
+  s.rollouts = std::make_unique<hal::RunExecutor::RolloutChannel>();
+  s.metrics = std::make_unique<hal::MetricsChannel>();
+  s.exec = std::make_unique<hal::RunExecutor>();
+  control_step_ = std::make_unique<hal::ControlStep>(*rig.task, *s.exec, *s.metrics);
+}
+
+Run::~Run() = default;
+
+void Run::start(const hal::JointState& now) {
+  State& s = *s_;
+  const int d = s.rig.model->size.joints;
+  if (now.joints != d)
+    throw RunError(ErrorKind::kBackend, "the bus reports " + std::to_string(now.joints) + " joints, the task has " +
+                                            std::to_string(d));
+  hal::JointVector q0(d);
+  for (int j = 0; j < d; ++j) q0(j) = now.position_rad[static_cast<std::size_t>(j)];
+  if (const rt::Status st = s.exec->init(*s.rig.model, *s.params, *s.rollouts, q0); !rt::ok(st))
+    throw RunError(ErrorKind::kBackend, std::string("cannot start the executor: ") + rt::to_string(st) +
+                                            " (is the robot's posture inside the joint limits?)");
+  s.t0 = steady_s();
+  s.samples_before = s.session->counters().samples_used;
+  s.started = true;
+  // The first episodes, before the RT side's first tick.
+  learner_poll();
+}
+
+bool Run::learner_poll() {
+  State& s = *s_;
+  if (!s.started || s.finished) return false;
+  bool busy = false;
+  try {
+    while (rt::RolloutRecord<Cap>* rec = s.rollouts->try_peek()) {
+      busy = true;
+      learner::LoggedEpisode e = learner::from_record(
+          *rec, rec->evaluation ? learner::EpisodeKind::kEvaluation : learner::EpisodeKind::kSample);
+      s.rollouts->release();
+      hal::EpisodeMetrics m;
+      if (e.completed && s.find_metrics(e.episode_id, m))
+        for (int k = 0; k < m.count && k < static_cast<int>(s.rig.metric_names.size()); ++k)
+          e.metrics.emplace_back(s.rig.metric_names[static_cast<std::size_t>(k)], m.values[k]);
+      e.wall_s = s.prior_wall_s + (steady_s() - s.t0);
+      const learner::LearningSession::Event ev = s.session->accept(e);
+      s.log->append(e);
+      if (ev.rejected) {
+        s.events->line(ev.message);
+        s.progress->message("lsps: " + ev.message);
+      }
+      if (ev.updated) {
+        s.log->sync();
+        if (ev.update_ok) {
+          s.save_policy();
+        } else {
+          s.events->line(ev.message);
+          s.progress->message("lsps: " + ev.message);
+        }
+      }
+      if (ev.updated || ev.evaluation_recorded) {
+        store::write_curve_csv(s.dir, s.session->history(), s.rig.metric_names);
+        const double elapsed = std::max(1e-9, steady_s() - s.t0);
+        const double rate = static_cast<double>(s.session->counters().samples_used - s.samples_before) / elapsed;
+        const learner::IterationPoint& p = s.session->history()[static_cast<std::size_t>(s.session->round())];
+        if (!ev.updated || !s.opt.evaluate) {
+          s.progress->update(p, s.opt.iterations, rate);
+          if (s.opt.on_iteration) s.opt.on_iteration(p);
+        }
+      }
+    }
+    if (s.session->done()) return busy;
+    // Keep the RT side supplied: publish every episode that can be decided now.
+    while (rt::EpisodeParams<Cap>* slot = s.params->try_claim()) {
+      if (!s.session->next_episode(*slot)) break;
+      s.params->publish();
+      busy = true;
+    }
+  } catch (const RunError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw RunError(ErrorKind::kRun, e.what());
+  }
+  return busy;
+}
+
+bool Run::done() const { return s_->session->done(); }
+
+const learner::LearningSession& Run::session() const { return *s_->session; }
+const RunOptions& Run::options() const { return s_->opt; }
+
+RunSummary Run::finish(const RtReport* rt) {
+  State& s = *s_;
+  s.finished = true;
+  RunSummary& sum = s.summary;
+  if (rt != nullptr) {
+    sum.rt = *rt;
+  } else {
+    sum.rt = RtReport{};
+    sum.rt.clock = "host";
+    sum.rt.realtime = "the host's own RT thread";
+    fill_counters(*control_step_, sum.rt);
+  }
+  if (s.log) s.log->sync();
+  if (s.rig.bus_counters) sum.bus_counters = s.rig.bus_counters();
+  sum.wall_s = s.started ? steady_s() - s.t0 : 0.0;
+  sum.run_wall_s = s.prior_wall_s + sum.wall_s;
+  sum.finished = s.session->done();
+  s.fill_results();
+  store::write_curve_csv(s.dir, s.session->history(), s.rig.metric_names);
+  s.progress->finish();
+  if (s.opt.plot) {
+    std::string plot_error;
+    if (!store::plot_curve(s.dir / store::kCurveCsvFile, s.dir / store::kCurvePngFile,
+                           s.opt.task_name + " / " + s.opt.algorithm_name, s.rig.metric_names, s.rig.primary_metric,
+                           plot_error))
+      s.progress->message("lsps: warning: no curve.png: " + plot_error);
+  }
+  s.events->line("session finished: " + std::to_string(s.session->round()) + " updates, " +
+                 std::to_string(s.session->counters().episodes) + " episodes");
+  write_summary(s.dir, sum);
+  return sum;
+}
+
+void require_live_bus(hal::JointBus& bus, double timeout_s, const std::string& backend_hint, hal::JointState& state) {
+  const auto timeout_ns = static_cast<std::int64_t>(timeout_s * 1e9);
+  const hal::BusStatus st = bus.read(state, hal::monotonic_ns() + timeout_ns);
+  if (st == hal::BusStatus::kTimeout || st == hal::BusStatus::kClosed || st == hal::BusStatus::kError) {
+    char ms[32];
+    std::snprintf(ms, sizeof ms, "%.0f ms", timeout_s * 1e3);
+    throw RunError(ErrorKind::kBackend, std::string("the bus is silent: no joint answered within ") + ms + " " +
+                                            backend_hint + " (bus status: " + hal::to_string(st) + ")");
+  }
+  if (state.joints != bus.joints())
+    throw RunError(ErrorKind::kBackend, "the bus reports " + std::to_string(state.joints) + " joints, expected " +
+                                            std::to_string(bus.joints()));
+}
+
+}  // namespace lsps::run

@@ -1,0 +1,50 @@
+#include "lsps/sim/one_leg_stand_task.hpp"
+
+#include <algorithm>
+
+namespace lsps::sim {
+
+OneLegStandTask::OneLegStandTask(NaoSensorSource& source, const OneLegStandReward& reward, const NaoGains& gains,
+                                 double standinit_head_m)
+    : source_(source), reward_(reward), gains_(gains), standinit_head_m_(standinit_head_m) {}
+
+double OneLegStandTask::step_reward(int t, const hal::JointVector&, const hal::JointVector&) noexcept {
+  const double head = source_.sensors().head_height_m;
+  min_head_m_ = t == 0 ? head : std::min(min_head_m_, head);
+  return 0.0;  // episodic task: everything is in the terminal reward (paper eq. 25)
+}
+
+double OneLegStandTask::terminal_reward(const hal::JointVector&) noexcept {
+  const NaoSensors& s = source_.sensors();
+  last_ = s;
+  min_head_m_ = std::min(min_head_m_, s.head_height_m);
+  return reward_(s);
+}
+
+int OneLegStandTask::episode_metrics(double* out, int capacity) noexcept {
+  if (capacity < kOneLegStandMetrics) return 0;
+  const double head = last_.head_height_m;
+  const double right_min = last_.right_foot_height_m;
+  out[0] = head;
+  out[1] = right_foot_clearance_m(last_);
+  out[2] = left_foot_clearance_m(last_);
+  out[3] = right_min;
+  out[4] = min_head_m_;
+  out[5] = head / standinit_head_m_;
+  out[6] = (right_min >= 0.05 && head >= 0.95 * standinit_head_m_) ? 1.0 : 0.0;
+  return kOneLegStandMetrics;
+}
+
+void OneLegStandTask::fill_command(const hal::JointVector& q_cmd_rad, hal::JointCommand& cmd) noexcept {
+  cmd.joints = kNaoJoints;
+  for (int j = 0; j < kNaoJoints; ++j) {
+    const auto k = static_cast<std::size_t>(j);
+    cmd.position_rad[k] = q_cmd_rad(j);
+    cmd.velocity_rad_s[k] = 0.0;
+    cmd.kp_Nm_per_rad[k] = gains_.kp_Nm_per_rad[k];
+    cmd.kd_Nm_s_per_rad[k] = gains_.kd_Nm_s_per_rad[k];
+    cmd.torque_ff_Nm[k] = 0.0;
+  }
+}
+
+}  // namespace lsps::sim
