@@ -1,7 +1,7 @@
-# tests/apps: the run infrastructure (files, settings, session replay) and whole runs of the lsps
+# tests/apps: the command's settings, the session replay over its learners, and whole runs of the lsps
 # command (threads, kill -9 and resume, bad input and exit codes).
 lsps_add_gtest(lsps_apps_unit_tests
-  SOURCES test_files.cpp test_settings.cpp test_session.cpp
+  SOURCES test_settings.cpp test_session.cpp
   LIBS lsps_apps)
 
 lsps_add_gtest(lsps_apps_run_tests

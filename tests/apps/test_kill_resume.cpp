@@ -14,11 +14,13 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "lsps/apps/atomic_file.hpp"
-#include "lsps/apps/rollout_log.hpp"
+#include "lsps/learner/store/atomic_file.hpp"
+#include "lsps/learner/store/rollout_log.hpp"
 
 namespace fs = std::filesystem;
-using namespace lsps::apps;
+
+using namespace lsps::learner;
+using namespace lsps::learner::store;
 
 namespace {
 

@@ -5,14 +5,16 @@
 
 #include <filesystem>
 
-#include "lsps/apps/atomic_file.hpp"
+#include "lsps/learner/store/atomic_file.hpp"
 #include "lsps/apps/commands.hpp"
-#include "lsps/apps/rollout_log.hpp"
+#include "lsps/learner/store/rollout_log.hpp"
 #include "lsps/apps/train.hpp"
 #include "lsps/sim/nao_joints.hpp"
 
 namespace fs = std::filesystem;
 using namespace lsps::apps;
+using namespace lsps::learner;
+using namespace lsps::learner::store;
 
 namespace {
 

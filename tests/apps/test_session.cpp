@@ -7,11 +7,12 @@
 #include <deque>
 
 #include "lsps/apps/learner_factory.hpp"
-#include "lsps/apps/learning_session.hpp"
+#include "lsps/learner/learning_session.hpp"
 #include "lsps/apps/rig.hpp"
 #include "lsps/sim/circle_tracking.hpp"
 
 using namespace lsps::apps;
+using namespace lsps::learner;
 using EpisodeParams = LearningSession::EpisodeParams;
 
 namespace {

@@ -8,14 +8,17 @@
 #include <filesystem>
 #include <fstream>
 
-#include "lsps/apps/atomic_file.hpp"
+#include "lsps/learner/store/atomic_file.hpp"
 #include "lsps/apps/commands.hpp"
-#include "lsps/apps/policy_file.hpp"
-#include "lsps/apps/rollout_log.hpp"
+#include "lsps/learner/store/policy_file.hpp"
+#include "lsps/learner/store/rollout_log.hpp"
+#include "lsps/learner/store/run_folder.hpp"
 #include "lsps/apps/train.hpp"
 
 namespace fs = std::filesystem;
 using namespace lsps::apps;
+using namespace lsps::learner;
+using namespace lsps::learner::store;
 
 namespace {
 
@@ -71,19 +74,19 @@ class SilentBus final : public lsps::hal::JointBus {
 };
 
 // Wraps the arm task: every 4th episode's reward at step 7 is NaN (as a broken sensor would give).
-class NanEveryFourth final : public RtTask {
+class NanEveryFourth final : public lsps::hal::ControlTask {
  public:
-  explicit NanEveryFourth(std::unique_ptr<RtTask> inner) : inner_(std::move(inner)) {}
-  double step_reward(int t, const JointVector& c, const JointVector& m) noexcept override {
+  explicit NanEveryFourth(std::shared_ptr<lsps::hal::ControlTask> inner) : inner_(std::move(inner)) {}
+  double step_reward(int t, const lsps::hal::JointVector& c, const lsps::hal::JointVector& m) noexcept override {
     if (t == 0) ++episode_;
     const double r = inner_->step_reward(t, c, m);
     return (episode_ % 4 == 2 && t == 7) ? std::nan("") : r;
   }
-  double terminal_reward(const JointVector& q) noexcept override { return inner_->terminal_reward(q); }
+  double terminal_reward(const lsps::hal::JointVector& q) noexcept override { return inner_->terminal_reward(q); }
   int episode_metrics(double* out, int n) noexcept override { return inner_->episode_metrics(out, n); }
 
  private:
-  std::unique_ptr<RtTask> inner_;
+  std::shared_ptr<lsps::hal::ControlTask> inner_;
   int episode_ = 0;
 };
 
@@ -167,8 +170,8 @@ TEST(Train, NanRewardsAreRejectedAndCountedAndThePolicyStays) {
   o.settings.run.iterations = 4;
   o.quiet = true;
   o.rig_factory = [](const Settings& s) {
-    TaskRig rig = make_arm_rig(s);
-    rig.task = std::make_unique<NanEveryFourth>(std::move(rig.task));
+    Rig rig = make_arm_rig(s);
+    rig.task = std::make_shared<NanEveryFourth>(std::move(rig.task));
     return rig;
   };
   const RunSummary sum = train(o);
@@ -191,8 +194,8 @@ TEST(Train, NanRewardsAreRejectedAndCountedAndThePolicyStays) {
 TEST(Train, ASilentBusAtStartIsAClearErrorWithExitCode3) {
   const fs::path dir = fresh_dir("silent");
   const RigFactory silent = [](const Settings& s) {
-    TaskRig rig = make_arm_rig(s);
-    rig.bus = std::make_unique<SilentBus>();
+    Rig rig = make_arm_rig(s);
+    rig.bus = std::make_shared<SilentBus>();
     return rig;
   };
   TrainOptions o;

@@ -11,3 +11,4 @@ if(TARGET lsps_experiments)
     LABELS learner
     TIMEOUT 120)
 endif()
+add_subdirectory(store)

@@ -6,19 +6,20 @@
 #include <filesystem>
 #include <fstream>
 
-#include "lsps/apps/atomic_file.hpp"
-#include "lsps/apps/crc32.hpp"
-#include "lsps/apps/policy_file.hpp"
-#include "lsps/apps/rollout_log.hpp"
+#include "lsps/learner/store/atomic_file.hpp"
+#include "lsps/learner/store/crc32.hpp"
+#include "lsps/learner/store/policy_file.hpp"
+#include "lsps/learner/store/rollout_log.hpp"
 #include "lsps/rt/rng.hpp"
 
 namespace fs = std::filesystem;
-using namespace lsps::apps;
+using namespace lsps::learner;
+using namespace lsps::learner::store;
 
 namespace {
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("lsps_apps_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d = fs::temp_directory_path() / ("lsps_store_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
