@@ -62,7 +62,6 @@ std::vector<Field> fields(Settings& s) {
       {"nao", "gamma", &s.nao.gamma, "reward weight of the left foot height (<= 0: task default)"},
       {"nao", "filmstrip", &s.nao.filmstrip, "PNG filmstrip of the final mean policy (\"\" = none)"},
       {"nao", "filmstrip_mode", &s.nao.filmstrip_mode, "headless | visualizer"},
-      {"nao", "plant_bus", &s.nao.plant_bus, "apps (futex lockstep) | sim (sim::PlantBus)"},
       {"can", "interface", &s.can.interface, "SocketCAN interface"},
       {"can", "first_node_id", &s.can.first_node_id, "CAN node id of joint 0"},
       {"can", "kp", &s.can.kp, "MIT kp sent with every command [N m/rad]"},
@@ -261,7 +260,6 @@ void validate(const Settings& s) {
   require(s.arm.steps >= 2 && s.arm.steps <= 512, "setting arm.steps must be in 2..512");
   require(s.nao.episode_s > 0.0, "setting nao.episode_s must be > 0");
   require_choice("nao.filmstrip_mode", s.nao.filmstrip_mode, "headless", "visualizer");
-  require_choice("nao.plant_bus", s.nao.plant_bus, "apps", "sim");
   require(s.can.first_node_id >= 1 && s.can.first_node_id <= 255, "setting can.first_node_id must be in 1..255");
   require(s.can.kp >= 0.0 && s.can.kd >= 0.0, "settings can.kp and can.kd must be >= 0");
   require(s.can.velocity_max_rad_s > 0.0, "setting can.velocity_max_rad_s must be > 0");

@@ -18,7 +18,7 @@ using namespace lsps::learner::store;
 
 namespace {
 
-Settings nao_settings(const fs::path& out, const std::string& plant_bus) {
+Settings nao_settings(const fs::path& out) {
   Settings s;
   s.run.task = "nao-stand";
   s.run.algorithm = "peppcer-diag";
@@ -31,7 +31,6 @@ Settings nao_settings(const fs::path& out, const std::string& plant_bus) {
   s.policy.w_scale = 0.001;
   s.learner.weighting = "return";
   s.nao.episode_s = 0.3;
-  s.nao.plant_bus = plant_bus;
   s.rt.bus_timeout_s = 5.0;  // the lockstep wall-clock deadline per step (ASan on a loaded machine)
   return s;
 }
@@ -39,12 +38,11 @@ Settings nao_settings(const fs::path& out, const std::string& plant_bus) {
 }  // namespace
 
 TEST(NaoStand, TrainsThroughTheRtLoopOnTheSimulatedPlantWithoutRtAllocations) {
-  for (const std::string bus : {"apps", "sim"}) {
-    SCOPED_TRACE("plant bus " + bus);
-    const fs::path dir = fs::temp_directory_path() / ("lsps_nao_" + bus + "_" + std::to_string(::getpid()));
+  {  // the one plant bus (sim::PlantBus)
+    const fs::path dir = fs::temp_directory_path() / ("lsps_nao_" + std::to_string(::getpid()));
     fs::remove_all(dir);
     TrainOptions o;
-    o.settings = nao_settings(dir, bus);
+    o.settings = nao_settings(dir);
     o.quiet = true;
     const RunSummary sum = train(o);
     EXPECT_TRUE(sum.finished);
@@ -78,7 +76,7 @@ TEST(NaoStand, SimulatedRunsAreBitReproducibleAndPlayMatchesTheLastEvaluation) {
   fs::remove_all(base);
   for (const char* name : {"a", "b"}) {
     TrainOptions o;
-    o.settings = nao_settings(base / name, "apps");
+    o.settings = nao_settings(base / name);
     o.quiet = true;
     train(o);
   }

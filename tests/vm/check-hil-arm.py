@@ -44,29 +44,33 @@ if len(returns) >= 2:
 
 # --- 2. no frame lost: the controller's counters
 cycles = bus.get("cycles", 0)
-probes = bus.get("enable_probes", -1)
+repeated = bus.get("repeated_reads", -1)
+ticks = rt["ticks"]
 check(cycles > 0, f"bus cycles {cycles} > 0")
-check(probes == 2, f"enable probes {probes} == 2 (the silent-bus check and the RT loop's first read)")
-# Each read() follows one write() or one enable probe; the RT loop's last write() is never read
-# back (the loop stops after it), so J x (cycles + 1) frames went out and J x cycles came back.
-check(bus["frames_sent"] == joints * (cycles + 1), f"frames sent {bus['frames_sent']} == J x (cycles + 1) = {joints * (cycles + 1)}")
+# The lifecycle: activate() sends the enable frame and the silent-bus check reads its answers (1
+# cycle); the RT loop's first read has nothing sent before it and answers the latest state (a
+# repeated read, no cycle); every later RT read answers the tick's write (ticks - 1 cycles); at the
+# end deactivate() reads the answer to the loop's last write, then sends the disable frame and
+# reads its answers (2 cycles). Every cycle asks all J joints once and is answered by all J.
+check(repeated == 1, f"repeated reads {repeated} == 1 (the RT loop's first read, right after the silent-bus check)")
+check(cycles == ticks + 2, f"bus cycles {cycles} == rt ticks {ticks} + 2")
+check(bus["frames_sent"] == joints * cycles, f"frames sent {bus['frames_sent']} == J x cycles = {joints * cycles}")
 check(bus["replies"] == joints * cycles, f"replies {bus['replies']} == J x cycles = {joints * cycles}")
 check(bus["frames_received"] == bus["replies"], f"frames received {bus['frames_received']} == replies")
 for key in ("duplicate_replies", "late_replies", "send_dropped", "send_superseded", "send_errors", "receive_errors",
             "rejected_commands", "malformed", "stale_joint_cycles", "faults_raised", "partial_cycles",
             "timeout_cycles", "kernel_drops"):
     check(bus[key] == 0, f"bus {key} = {bus[key]} == 0")
-# rt ticks = RT reads = bus cycles - the silent-bus check
-check(rt["ticks"] == cycles - 1, f"rt ticks {rt['ticks']} == bus cycles - 1")
 
 # --- the emulator's counters
-writes = cycles - 1  # RT reads minus the probe = writes of the RT loop (the last one included)
+writes = ticks  # every RT tick writes one command to every joint
 check(emu["frames_received"] == bus["frames_sent"], f"emulator received {emu['frames_received']} == bus sent")
 check(emu["commands"] == joints * writes, f"emulator commands {emu['commands']} == J x writes = {joints * writes}")
-check(emu["enables"] == joints * probes, f"emulator enables {emu['enables']} == J x probes")
+check(emu["enables"] == joints, f"emulator enables {emu['enables']} == J (one activate)")
+check(emu["disables"] == joints, f"emulator disables {emu['disables']} == J (one deactivate)")
 check(emu["replies_sent"] == emu["frames_received"], f"emulator replies {emu['replies_sent']} == frames received")
 check(emu["plant_steps"] == writes, f"emulator plant steps {emu['plant_steps']} == writes {writes} (one per full cycle)")
-# commands_while_disabled = 0: every command moved the plant (the enable probe reached the drives
+# commands_while_disabled = 0: every command moved the plant (the enable frames reached the drives
 # and no watchdog disabled them; lockstep runs without one by default).
 for key in ("commands_while_disabled", "timeouts", "reply_send_failures", "foreign_frames", "malformed_frames",
             "early_cycles"):
@@ -90,7 +94,7 @@ for frame in candump_frames(out / "candump.log"):
         other += 1
 print(f"     candump: {commands} frames to the drives ({enables} enable), {replies} replies, {other} other")
 check(commands == bus["frames_sent"], f"candump frames to the drives {commands} == bus frames sent")
-check(enables == joints * probes, f"candump enable frames {enables} == J x probes")
+check(enables == joints, f"candump enable frames {enables} == J (one activate)")
 check(replies == emu["replies_sent"], f"candump replies {replies} == emulator replies sent")
 check(other == 0, f"candump: {other} unexpected lines == 0")
 

@@ -108,11 +108,15 @@ for r in rows:
 
 # --- 3. no frame lost: the controller's counters
 cycles = bus.get("cycles", 0)
-probes = bus.get("enable_probes", -1)
-writes = cycles - 1
+repeated = bus.get("repeated_reads", -1)
+ticks = rt["ticks"]
+writes = ticks  # every RT tick writes one command to every joint
 check(cycles > 0, f"bus cycles {cycles} > 0")
-check(probes == 2, f"enable probes {probes} == 2")
-check(bus["frames_sent"] == J * (cycles + 1), f"frames sent {bus['frames_sent']} == J x (cycles + 1) = {J * (cycles + 1)}")
+# activate + silent-bus check (1 cycle), the RT loop's first read repeats the latest state (no
+# cycle), ticks - 1 RT cycles, deactivate's two (the last write's answer, the disable frames').
+check(repeated == 1, f"repeated reads {repeated} == 1")
+check(cycles == ticks + 2, f"bus cycles {cycles} == rt ticks {ticks} + 2")
+check(bus["frames_sent"] == J * cycles, f"frames sent {bus['frames_sent']} == J x cycles = {J * cycles}")
 check(bus["replies"] == J * cycles, f"replies {bus['replies']} == J x cycles = {J * cycles}")
 check(bus["frames_received"] == bus["replies"], f"frames received {bus['frames_received']} == replies")
 for key in ("duplicate_replies", "late_replies", "send_dropped", "send_superseded", "send_errors", "receive_errors",
@@ -121,7 +125,6 @@ for key in ("duplicate_replies", "late_replies", "send_dropped", "send_supersede
             "sensor_malformed", "sensor_seq_gaps", "sensor_receive_errors", "sensor_kernel_drops",
             "reset_send_failures"):
     check(bus[key] == 0, f"bus {key} = {bus[key]} == 0")
-check(rt["ticks"] == cycles - 1, f"rt ticks {rt['ticks']} == bus cycles - 1")
 # Every write but the RT loop's last is read back with its sensor set.
 check(bus["sensor_sets"] == writes - 1, f"sensor sets taken {bus['sensor_sets']} == writes - 1 = {writes - 1}")
 check(bus["sensor_frames"] == 4 * bus["sensor_sets"], f"sensor frames taken {bus['sensor_frames']} == 4 x sets")
@@ -131,7 +134,8 @@ check(bus["resets_sent"] == rt["episodes_started"], f"reset frames sent {bus['re
 check(emu["frames_received"] == bus["frames_sent"] + bus["resets_sent"],
       f"emulator received {emu['frames_received']} == bus sent + reset frames")
 check(emu["commands"] == J * writes, f"emulator commands {emu['commands']} == J x writes = {J * writes}")
-check(emu["enables"] == J * probes, f"emulator enables {emu['enables']} == J x probes")
+check(emu["enables"] == J, f"emulator enables {emu['enables']} == J (one activate)")
+check(emu["disables"] == J, f"emulator disables {emu['disables']} == J (one deactivate)")
 check(emu["replies_sent"] == bus["frames_sent"], f"emulator replies {emu['replies_sent']} == bus frames sent")
 check(emu["plant_steps"] == writes, f"emulator plant steps {emu['plant_steps']} == writes {writes}")
 check(emu["sensor_frames_sent"] == 4 * writes, f"emulator sensor frames {emu['sensor_frames_sent']} == 4 x plant steps")
@@ -145,7 +149,7 @@ for key in ("commands_while_disabled", "timeouts", "reply_send_failures", "forei
 print(f"     candump: {commands} frames to the drives ({enables} enable), {replies} replies, "
       f"{len(sensor_frames)} sensor frames, {resets} reset frames, {other} other")
 check(commands == bus["frames_sent"], f"candump frames to the drives {commands} == bus frames sent")
-check(enables == J * probes, f"candump enable frames {enables} == J x probes")
+check(enables == J, f"candump enable frames {enables} == J (one activate)")
 check(replies == emu["replies_sent"], f"candump replies {replies} == emulator replies sent")
 check(len(sensor_frames) == emu["sensor_frames_sent"], f"candump sensor frames {len(sensor_frames)} == emulator sent")
 check(resets == bus["resets_sent"], f"candump reset frames {resets} == controller sent")

@@ -306,9 +306,11 @@ BusStatus SocketCanBus::activate() noexcept {
 }
 
 BusStatus SocketCanBus::deactivate() noexcept {
-  const BusStatus st = send_special(SpecialCommand::kDisable, -1);
-  // Sends the frames now (read() flushes the queue) and takes the drives' last answers.
   JointState last;
+  // The answer to the last command first (the RT loop's last write is never read back), so that
+  // it counts as that cycle's answer and not as a late reply; then the disable frames and theirs.
+  if (collecting_) read(last, monotonic_ns() + 20'000'000);
+  const BusStatus st = send_special(SpecialCommand::kDisable, -1);
   read(last, monotonic_ns() + 20'000'000);
   return st;
 }

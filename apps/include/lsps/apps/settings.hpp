@@ -65,7 +65,6 @@ struct NaoSettings {
   double right_foot_max_m = 0.0;  // clip of the right-foot clearance in the reward (<= 0: task default)
   std::string filmstrip = "";  // "": none; else a PNG written after training (mean policy)
   std::string filmstrip_mode = "headless";  // headless (gnuplot stick figures) | visualizer (Simbody, Xvfb)
-  std::string plant_bus = "apps";  // apps (futex lockstep mailboxes) | sim (sim::PlantBus)
 };
 
 struct CanSettings {
