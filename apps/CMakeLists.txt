@@ -26,7 +26,7 @@ target_compile_definitions(lsps_apps PUBLIC LSPS_APPS_HAVE_HAL=1)
 # nao-stand needs sim/nao (Simbody); without it lsps still builds, with arm-ik only.
 if(TARGET lsps_sim_nao)
   target_sources(lsps_apps PRIVATE src/nao_rig.cpp)
-  target_link_libraries(lsps_apps PUBLIC lsps_sim_nao)
+  target_link_libraries(lsps_apps PUBLIC lsps_sim_nao lsps::drive_emulator)
   target_compile_definitions(lsps_apps PUBLIC LSPS_APPS_HAVE_NAO=1)
 endif()
 

@@ -1,4 +1,7 @@
+#include <signal.h>
+
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -10,14 +13,31 @@
 namespace lsps::apps {
 namespace {
 
+// SIGINT / SIGTERM: the run stops at the next episode boundary with its drives disabled (a
+// lock-free atomic store is async-signal-safe).
+std::atomic<bool> g_stop_requested{false};
+extern "C" void request_stop(int) { g_stop_requested.store(true); }
+void install_stop_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = request_stop;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
+}
+
 // The settings options every subcommand shares: a TOML file, then the named shortcuts, then --set.
 struct SettingsArgs {
   std::string config;
   std::vector<std::string> sets;
   std::string task, algorithm, backend, out, clock;
   int rollouts = 0, iterations = 0, latent = 0;
-  std::int64_t seed = -1;
+  std::int64_t seed = 0;
   double rate = 0.0;
+  // Given or not is the option's count, never a sentinel value: zero and negative values reach the
+  // settings' validation like any other (`--iterations -3` is an error, `--seed -7` is seed -7).
+  CLI::Option *o_rollouts = nullptr, *o_iterations = nullptr, *o_latent = nullptr, *o_seed = nullptr,
+              *o_rate = nullptr;
+  static bool given(const CLI::Option* o) { return o != nullptr && o->count() > 0; }
 
   void add_to(CLI::App& app, bool with_run_options) {
     app.add_option("-c,--config", config, "settings file (TOML)");
@@ -25,13 +45,13 @@ struct SettingsArgs {
     app.add_option("--task", task, "arm-ik | nao-stand");
     app.add_option("--backend", backend, "sim | can");
     app.add_option("--algorithm", algorithm, "peppcer | peppcer-diag | power | power-adaptive | cmaes");
-    app.add_option("--latent", latent, "latent dimensions N");
-    app.add_option("--rate", rate, "control rate [Hz]");
+    o_latent = app.add_option("--latent", latent, "latent dimensions N");
+    o_rate = app.add_option("--rate", rate, "control rate [Hz]");
     app.add_option("--clock", clock, "virtual | steady");
     if (with_run_options) {
-      app.add_option("--rollouts", rollouts, "rollouts per iteration");
-      app.add_option("--iterations", iterations, "iterations (policy updates)");
-      app.add_option("--seed", seed, "random seed");
+      o_rollouts = app.add_option("--rollouts", rollouts, "rollouts per iteration");
+      o_iterations = app.add_option("--iterations", iterations, "iterations (policy updates)");
+      o_seed = app.add_option("--seed", seed, "random seed");
       app.add_option("-o,--out", out, "run folder");
     }
   }
@@ -45,11 +65,11 @@ struct SettingsArgs {
     if (!algorithm.empty()) set("run.algorithm=" + algorithm);
     if (!out.empty()) set("run.output=" + out);
     if (!clock.empty()) set("rt.clock=" + clock);
-    if (rollouts > 0) set("run.rollouts_per_iteration=" + std::to_string(rollouts));
-    if (iterations > 0) set("run.iterations=" + std::to_string(iterations));
-    if (latent > 0) set("policy.latent=" + std::to_string(latent));
-    if (seed >= 0) set("run.seed=" + std::to_string(seed));
-    if (rate > 0.0) {
+    if (given(o_rollouts)) set("run.rollouts_per_iteration=" + std::to_string(rollouts));
+    if (given(o_iterations)) set("run.iterations=" + std::to_string(iterations));
+    if (given(o_latent)) set("policy.latent=" + std::to_string(latent));
+    if (given(o_seed)) set("run.seed=" + std::to_string(seed));
+    if (given(o_rate)) {
       char buf[64];
       std::snprintf(buf, sizeof buf, "rt.control_rate_hz=%.17g", rate);
       set(buf);
@@ -60,7 +80,7 @@ struct SettingsArgs {
   }
   bool any_given() const {
     return !config.empty() || !sets.empty() || !task.empty() || !algorithm.empty() || !backend.empty() ||
-           !out.empty() || !clock.empty() || rollouts > 0 || latent > 0 || seed >= 0 || rate > 0.0;
+           !out.empty() || !clock.empty() || given(o_rollouts) || given(o_latent) || given(o_seed) || given(o_rate);
   }
 };
 
@@ -124,7 +144,10 @@ int run_cli(int argc, const char* const* argv, const RigFactory& rig_factory) {
         if (train_args.any_given())
           throw CommandError(kExitUsage, "--resume takes its settings from the run folder; only --iterations may be given");
         o.resume_dir = resume;
-        o.extend_iterations = train_args.iterations;
+        if (SettingsArgs::given(train_args.o_iterations)) {
+          if (train_args.iterations < 1) throw CommandError(kExitUsage, "--iterations must be >= 1");
+          o.extend_iterations = train_args.iterations;
+        }
       } else {
         try {
           o.settings = train_args.resolve();
@@ -132,6 +155,8 @@ int run_cli(int argc, const char* const* argv, const RigFactory& rig_factory) {
           throw CommandError(kExitUsage, e.what());
         }
       }
+      install_stop_handlers();
+      o.stop_request = &g_stop_requested;
       const RunSummary sum = train(o);
       std::printf("run folder: %s\n", resume.empty() ? o.settings.run.output.c_str() : resume.c_str());
       std::printf("updates %d, episodes %llu, rejected %llu; mean-policy return %.6g -> %.6g (best episode %.6g); %.1f s\n",
@@ -143,6 +168,11 @@ int run_cli(int argc, const char* const* argv, const RigFactory& rig_factory) {
                   static_cast<unsigned long long>(sum.rt.ticks), static_cast<unsigned long long>(sum.rt.deadline_misses),
                   static_cast<unsigned long long>(sum.rt.learner_late_ticks),
                   static_cast<unsigned long long>(sum.rt.rt_heap_allocations));
+      if (sum.iterations_done > 0 && sum.counters.update_failures >= static_cast<std::uint64_t>(sum.iterations_done)) {
+        std::fprintf(stderr, "lsps: error: every update failed (%llu of %d): the policy never changed (events.log says why)\n",
+                     static_cast<unsigned long long>(sum.counters.update_failures), sum.iterations_done);
+        return kExitRun;
+      }
       return sum.rt.rt_heap_allocations == 0 ? 0 : kExitRun;
     }
     if (*update_cmd) {

@@ -4,6 +4,7 @@
 #include "lsps/apps/learner_factory.hpp"
 #include "lsps/learner/store/policy_file.hpp"
 #include "lsps/learner/store/rollout_log.hpp"
+#include "lsps/learner/store/run_folder.hpp"
 #include "lsps/apps/train.hpp"
 
 namespace lsps::apps {
@@ -14,6 +15,17 @@ using learner::LoggedEpisode;
 using learner::TaskShape;
 
 UpdateReport offline_update(const UpdateOptions& o) {
+  // The rollouts' run folder is locked for the update, so it can never overwrite the files of a
+  // run that is still going (one writer per folder).
+  std::unique_ptr<FolderLock> lock;
+  const std::filesystem::path run_dir = o.rollouts.parent_path().empty() ? "." : o.rollouts.parent_path();
+  if (std::filesystem::exists(run_dir / kSettingsFile)) {
+    try {
+      lock = std::make_unique<FolderLock>(run_dir);
+    } catch (const FolderBusy& e) {
+      throw CommandError(kExitRun, std::string(e.what()) + ": lsps update waits until that run has stopped");
+    }
+  }
   Settings s = o.settings;
   try {
     validate(s);

@@ -162,6 +162,10 @@ Settings parse_settings(const std::string& toml_text, const std::string& origin,
 }
 
 Settings load_settings_file(const std::filesystem::path& path, Settings base) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw SettingsError(path.string() + ": is a directory, not a settings file");
+  if (!std::filesystem::is_regular_file(path, ec)) throw SettingsError(path.string() + ": no such settings file");
   toml::table root;
   try {
     root = toml::parse_file(path.string());
@@ -247,18 +251,32 @@ void validate(const Settings& s) {
   require(s.learner.importance_best_k >= 0, "setting learner.importance_best_k must be >= 0");
   require(s.learner.variance_floor > 0.0 && s.learner.variance_ceiling >= s.learner.variance_floor,
           "settings learner.variance_floor/_ceiling need 0 < floor <= ceiling");
-  require(s.learner.em_iterations >= 1, "setting learner.em_iterations must be >= 1");
-  require(s.learner.cmaes_sigma0 > 0.0, "setting learner.cmaes_sigma0 must be > 0");
-  require(s.rt.control_rate_hz > 0.0 && s.rt.control_rate_hz <= 10000.0,
-          "setting rt.control_rate_hz must be in (0, 10000]");
+  require(s.learner.em_iterations >= 1 && s.learner.em_iterations <= 1000, "setting learner.em_iterations must be in 1..1000");
+  require(s.learner.cmaes_sigma0 > 0.0 && std::isfinite(s.learner.cmaes_sigma0), "setting learner.cmaes_sigma0 must be > 0");
+  require(std::isfinite(s.learner.beta) && std::isfinite(s.learner.variance_floor) &&
+              !std::isnan(s.learner.variance_ceiling),
+          "settings learner.beta and learner.variance_floor must be finite, learner.variance_ceiling not NaN");
+  {
+    const int joints = s.run.task == "arm-ik" ? s.arm.joints : 25;
+    require(s.run.algorithm.rfind("peppcer", 0) != 0 || s.policy.latent <= joints,
+            "setting policy.latent must be at most the task's joints (" + std::to_string(joints) + ")");
+  }
+  // From 1 Hz (a deadline of one period must fit int64 ns, the histograms need whole µs) to 10 kHz.
+  require(s.rt.control_rate_hz >= 1.0 && s.rt.control_rate_hz <= 10000.0,
+          "setting rt.control_rate_hz must be in [1, 10000]");
   require_choice("rt.clock", s.rt.clock, "virtual", "steady");
   require(s.rt.fifo_priority >= 0 && s.rt.fifo_priority <= 99, "setting rt.fifo_priority must be in 0..99");
-  require(s.rt.bus_timeout_s > 0.0, "setting rt.bus_timeout_s must be > 0");
+  require(s.rt.bus_timeout_s > 0.0 && s.rt.bus_timeout_s <= 60.0, "setting rt.bus_timeout_s must be in (0, 60]");
   require(s.rt.read_budget_fraction > 0.0 && s.rt.read_budget_fraction < 1.0,
           "setting rt.read_budget_fraction must be in (0, 1)");
   require(s.arm.joints >= 2 && s.arm.joints <= 32, "setting arm.joints must be in 2..32");
   require(s.arm.steps >= 2 && s.arm.steps <= 512, "setting arm.steps must be in 2..512");
-  require(s.nao.episode_s > 0.0, "setting nao.episode_s must be > 0");
+  require(s.nao.episode_s > 0.0 && std::isfinite(s.nao.episode_s), "setting nao.episode_s must be > 0");
+  require(s.run.task != "nao-stand" || s.nao.episode_s * s.rt.control_rate_hz <= 512.0 + 1e-9,
+          "settings nao.episode_s x rt.control_rate_hz must be at most 512 steps (the executor's capacity)");
+  require(std::isfinite(s.nao.alpha) && std::isfinite(s.nao.beta) && std::isfinite(s.nao.gamma) &&
+              std::isfinite(s.nao.right_foot_max_m),
+          "settings nao.alpha, nao.beta, nao.gamma and nao.right_foot_max_m must be finite (<= 0: the task's default)");
   require_choice("nao.filmstrip_mode", s.nao.filmstrip_mode, "headless", "visualizer");
   require(s.can.first_node_id >= 1 && s.can.first_node_id <= 255, "setting can.first_node_id must be in 1..255");
   require(s.can.kp >= 0.0 && s.can.kd >= 0.0, "settings can.kp and can.kd must be >= 0");

@@ -71,6 +71,7 @@ RunSummary train(const TrainOptions& opt) {
   ro.bus_hint = backend_hint(s);
   ro.loop = loop_options(s);
   ro.quiet = opt.quiet;
+  ro.stop_request = opt.stop_request;
 
   // Refuse a folder that holds another run before any backend starts.
   if (!resuming && (fs::exists(fs::path(ro.folder) / learner::store::kRolloutLogFile) ||

@@ -3,6 +3,7 @@
 #include <sys/prctl.h>
 #include <time.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -16,19 +17,29 @@ namespace lsps::run {
 namespace {
 
 template <class Clock>
-void loop_with(Clock& clock, const LoopOptions& cfg, std::int64_t period_ns, hal::JointBus& bus,
-               hal::ControlStep& step, const std::atomic<bool>& stop, const std::atomic<bool>& abort,
-               rt::LoopStats& stats_out) noexcept {
+RtExit loop_with(Clock& clock, const LoopOptions& cfg, std::int64_t period_ns, hal::JointBus& bus,
+                 hal::ControlStep& step, const std::atomic<bool>& stop, const std::atomic<bool>& abort,
+                 std::int64_t fault_ticks_limit, rt::LoopStats& stats_out) noexcept {
+  RtExit exit = RtExit::kStopped;
+  std::int64_t faulted_ticks = 0;
   rt::PeriodicLoop<Clock> loop(clock, period_ns);
   const auto budget_ns = static_cast<std::int64_t>(cfg.read_budget_fraction * static_cast<double>(period_ns));
   const auto lockstep_timeout_ns = static_cast<std::int64_t>(cfg.bus_timeout_s * 1e9);
   loop.run(
       [&](const rt::TickInfo& info) noexcept {
-        if (abort.load(std::memory_order_relaxed)) return false;
+        if (abort.load(std::memory_order_relaxed)) {
+          exit = RtExit::kAborted;
+          return false;
+        }
         const std::int64_t deadline = cfg.steady_clock ? info.deadline_ns + budget_ns
                                                        : hal::monotonic_ns() + lockstep_timeout_ns;
         step.cycle(bus, deadline);
         const rt::Phase phase = step.executor().phase();
+        faulted_ticks = phase == rt::Phase::kFault ? faulted_ticks + 1 : 0;
+        if (fault_ticks_limit > 0 && faulted_ticks >= fault_ticks_limit) {
+          exit = RtExit::kFaultedTooLong;  // the run re-activates the drives (not RT) and comes back
+          return false;
+        }
         // No episode in flight: a stop may end the loop here (holding, or faulted drives).
         if (phase == rt::Phase::kHolding || phase == rt::Phase::kFault) {
           if (stop.load(std::memory_order_acquire)) return false;
@@ -42,6 +53,7 @@ void loop_with(Clock& clock, const LoopOptions& cfg, std::int64_t period_ns, hal
       },
       0, nullptr);
   stats_out = loop.stats();
+  return exit;
 }
 
 }  // namespace
@@ -66,8 +78,9 @@ void fill_counters(const hal::ControlStep& step, RtReport& report) noexcept {
   if (report.ticks == 0) report.ticks = b.ticks;
 }
 
-void run_rt_thread(const LoopOptions& cfg, hal::JointBus& bus, hal::ControlStep& step,
-                   const std::atomic<bool>& stop, const std::atomic<bool>& abort, RtReport& report) noexcept {
+RtExit run_rt_thread(const LoopOptions& cfg, hal::JointBus& bus, hal::ControlStep& step,
+                     const std::atomic<bool>& stop, const std::atomic<bool>& abort, RtReport& report,
+                     std::int64_t fault_ticks_limit) noexcept {
   report.clock = cfg.steady_clock ? "steady" : "virtual";
   report.control_rate_hz = cfg.control_rate_hz;
   if (cfg.steady_clock && cfg.request_realtime) {
@@ -86,25 +99,33 @@ void run_rt_thread(const LoopOptions& cfg, hal::JointBus& bus, hal::ControlStep&
   // The histograms (2 × 80 kB) live on the heap, allocated before the probe is armed.
   auto stats_holder = std::make_unique<rt::LoopStats>();
   rt::LoopStats& stats = *stats_holder;
-  lsps::alloc_probe::arm_this_thread();
+  lsps::alloc_probe::arm_this_thread();  // counts from 0 for this loop run
+  RtExit exit = RtExit::kStopped;
   if (cfg.steady_clock) {
     rt::SteadyClock clock;
-    loop_with(clock, cfg, period_ns, bus, step, stop, abort, stats);
+    exit = loop_with(clock, cfg, period_ns, bus, step, stop, abort, fault_ticks_limit, stats);
   } else {
     rt::VirtualClock clock(hal::monotonic_ns());
-    loop_with(clock, cfg, period_ns, bus, step, stop, abort, stats);
+    exit = loop_with(clock, cfg, period_ns, bus, step, stop, abort, fault_ticks_limit, stats);
   }
   lsps::alloc_probe::disarm_this_thread();
-  report.rt_heap_allocations = lsps::alloc_probe::this_thread_count();
-  report.ticks = stats.ticks;
-  report.deadline_misses = stats.overruns;
-  report.missed_periods = stats.missed_periods;
-  report.latency_min_ns = stats.wake_latency.min_ns();
-  report.latency_max_ns = stats.wake_latency.max_ns();
-  report.latency_mean_ns = stats.wake_latency.mean_ns();
-  report.latency_p99_us = stats.wake_latency.percentile_us(0.99);
-  report.latency_p999_us = stats.wake_latency.percentile_us(0.999);
+  const bool first = report.loop_runs == 0;
+  ++report.loop_runs;
+  report.rt_heap_allocations += lsps::alloc_probe::this_thread_count();
+  report.ticks += stats.ticks;
+  report.deadline_misses += stats.overruns;
+  report.missed_periods += stats.missed_periods;
+  if (stats.ticks > 0) {
+    report.latency_min_ns = first ? stats.wake_latency.min_ns() : std::min(report.latency_min_ns, stats.wake_latency.min_ns());
+    report.latency_max_ns = std::max(report.latency_max_ns, stats.wake_latency.max_ns());
+    report.latency_mean_ns = stats.wake_latency.mean_ns();
+    report.latency_p99_us = std::max(report.latency_p99_us, stats.wake_latency.percentile_us(0.99));
+    report.latency_p999_us = std::max(report.latency_p999_us, stats.wake_latency.percentile_us(0.999));
+  }
+  const std::uint64_t ticks = report.ticks;
   fill_counters(step, report);
+  report.ticks = ticks;
+  return exit;
 }
 
 }  // namespace lsps::run

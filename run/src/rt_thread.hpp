@@ -14,10 +14,19 @@
 
 namespace lsps::run {
 
-// Runs until `stop` is set while the executor holds or is faulted (no episode in flight), or until
-// `abort` is set. Fills `report` (loop statistics, executor and bus counters, RT allocations).
-void run_rt_thread(const LoopOptions& loop, hal::JointBus& bus, hal::ControlStep& step,
-                   const std::atomic<bool>& stop, const std::atomic<bool>& abort, RtReport& report) noexcept;
+enum class RtExit : std::uint8_t {
+  kStopped,         // `stop` while no episode was in flight
+  kAborted,         // `abort`
+  kFaultedTooLong,  // the executor stayed faulted for `fault_ticks_limit` ticks: re-activate the bus
+};
+
+// Runs until `stop` is set while the executor holds or is faulted (no episode in flight), until
+// `abort` is set, or until the executor has been faulted for `fault_ticks_limit` ticks in a row
+// (<= 0: never). Adds to `report` (loop statistics, executor and bus counters, RT allocations), so
+// a run that restarts its RT loop after a re-activation reports the sum.
+RtExit run_rt_thread(const LoopOptions& loop, hal::JointBus& bus, hal::ControlStep& step,
+                     const std::atomic<bool>& stop, const std::atomic<bool>& abort, RtReport& report,
+                     std::int64_t fault_ticks_limit = 0) noexcept;
 
 // The executor's and the step's counters into `report` (also for a step-wise run).
 void fill_counters(const hal::ControlStep& step, RtReport& report) noexcept;

@@ -119,10 +119,14 @@ Run::Run(Rig& rig, std::unique_ptr<learner::Learner> learner, const RunOptions& 
   if (!learner) throw RunError(ErrorKind::kSettings, "no learner");
   if (options.iterations < 1) throw RunError(ErrorKind::kSettings, "iterations must be >= 1");
   const fs::path& dir = s.dir;
-  if (options.resume) {
-    if (!fs::exists(dir / store::kRolloutLogFile))
-      throw RunError(ErrorKind::kSettings, "cannot resume " + dir.string() + ": no " + store::kRolloutLogFile);
-  } else {
+  // A resume of a folder killed before its first rollout was logged (no log yet: right after
+  // settings.toml was written) starts that run afresh, in that folder.
+  bool resume = options.resume && fs::exists(dir / store::kRolloutLogFile);
+  if (options.resume && !resume) {
+    std::error_code ec;
+    fs::create_directories(dir / store::kPolicyDir, ec);
+    if (ec) throw RunError(ErrorKind::kRun, "cannot create " + (dir / store::kPolicyDir).string() + ": " + ec.message());
+  } else if (!options.resume) {
     std::error_code ec;
     if (fs::exists(dir / store::kRolloutLogFile) || fs::exists(dir / store::kSettingsFile))
       throw RunError(ErrorKind::kSettings, "run folder " + dir.string() +
@@ -148,7 +152,9 @@ Run::Run(Rig& rig, std::unique_ptr<learner::Learner> learner, const RunOptions& 
   s.events = std::make_unique<store::EventLog>(dir / store::kEventsFile);
   s.progress = std::make_unique<ProgressLine>(stderr, options.quiet);
   try {
-    if (options.resume) {
+    if (resume) {
+      // The settings in force (a resume may extend the iterations): the next resume reads these.
+      if (!options.settings_text.empty()) store::write_file_atomically(dir / store::kSettingsFile, options.settings_text);
       const store::RolloutLogScan scan = store::scan_rollout_log(dir / store::kRolloutLogFile);
       for (learner::LoggedEpisode e : scan.episodes) {
         s.session->replay(e);
@@ -169,8 +175,11 @@ Run::Run(Rig& rig, std::unique_ptr<learner::Learner> learner, const RunOptions& 
                             " episodes replayed, " + std::to_string(s.session->round()) + " updates" +
                             (scan.dropped_bytes ? ", torn tail of " + std::to_string(scan.dropped_bytes) + " bytes dropped"
                                                 : ""));
-      if (!fs::exists(store::policy_path(dir, s.session->learner().version()))) s.save_policy();
+      // Always: a kill between policies/policy-N and policy.lsps leaves policy.lsps one version
+      // behind; the replayed learner is the truth, and both writes are atomic and idempotent.
+      s.save_policy();
     } else {
+      if (options.resume) s.events->line("resume: no rollout was logged yet; the run starts afresh");
       if (!options.settings_text.empty()) store::write_file_atomically(dir / store::kSettingsFile, options.settings_text);
       s.log = std::make_unique<store::RolloutLogWriter>(store::RolloutLogWriter::create(dir / store::kRolloutLogFile));
       s.save_policy();
@@ -180,7 +189,7 @@ Run::Run(Rig& rig, std::unique_ptr<learner::Learner> learner, const RunOptions& 
   } catch (const RunError&) {
     throw;
   } catch (const std::exception& e) {
-    throw RunError(ErrorKind::kRun, (options.resume ? "cannot resume " : "cannot start ") + dir.string() + ": " + e.what());
+    throw RunError(ErrorKind::kRun, (resume ? "cannot resume " : "cannot start ") + dir.string() + ": " + e.what());
   }
   s.fill_results();
   write_summary(dir, s.summary);
@@ -269,6 +278,8 @@ bool Run::learner_poll() {
 }
 
 bool Run::done() const { return s_->session->done(); }
+
+void Run::note(const std::string& text) { s_->events->line(text); }
 
 const learner::LearningSession& Run::session() const { return *s_->session; }
 const RunOptions& Run::options() const { return s_->opt; }

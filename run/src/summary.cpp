@@ -63,6 +63,9 @@ std::string summary_json(const RunSummary& s) {
   t["bus_errors"] = r.bus_errors;
   t["bus_partial"] = r.bus_partial;
   t["rt_heap_allocations"] = r.rt_heap_allocations;
+  t["loop_runs"] = r.loop_runs;
+  t["reactivations"] = r.reactivations;
+  t["reactivation_failures"] = r.reactivation_failures;
   for (const auto& [n, v] : s.bus_counters) j["bus"][n] = v;
   return j.dump(2) + "\n";
 }

@@ -1,9 +1,13 @@
-// run::train: a Run with lsps's own two threads (the RT thread of rt_thread.cpp and a learner
-// thread that calls Run::learner_poll until the schedule is done).
+// run::train: a Run with lsps's own two threads — the RT thread of rt_thread.cpp and a learner
+// thread that calls Run::learner_poll until the schedule is done — and the fault policy
+// (options.hpp, FaultPolicy): a lasting fault hands the bus back to this (non-RT) thread, which
+// re-activates the drives and restarts the RT loop, or stops the run with a clear error.
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <thread>
 
+#include "lsps/hal/clock.hpp"
 #include "lsps/run/run.hpp"
 #include "rt_thread.hpp"
 
@@ -14,7 +18,7 @@ RunSummary train(Rig& rig, std::unique_ptr<learner::Learner> learner, const RunO
   Run run(rig, std::move(learner), options);
 
   // Drives on just before the RT thread starts (a drive-side command watchdog then sees commands
-  // within one period), and the silent-bus check is the first read.
+  // within one period); the silent-bus check is the first read, and its answer the first state.
   if (const hal::BusStatus st = rig.bus->activate(); st != hal::BusStatus::kOk)
     throw RunError(ErrorKind::kBackend, std::string("cannot activate the ") + options.backend_name +
                                             " bus (" + hal::to_string(st) + ")");
@@ -22,32 +26,82 @@ RunSummary train(Rig& rig, std::unique_ptr<learner::Learner> learner, const RunO
     hal::JointBus& bus;
     ~Deactivate() { bus.deactivate(); }
   } deactivate_at_exit{*rig.bus};
+  const std::string hint = options.bus_hint.empty() ? "on the " + options.backend_name + " bus" : options.bus_hint;
   auto first_state = std::make_unique<hal::JointState>();
-  require_live_bus(*rig.bus, options.loop.bus_timeout_s,
-                   options.bus_hint.empty() ? "on the " + options.backend_name + " bus" : options.bus_hint, *first_state);
+  require_live_bus(*rig.bus, options.loop.bus_timeout_s, hint, *first_state);
   run.start(*first_state);
 
+  const FaultPolicy& fp = options.faults;
+  const auto fault_ticks_limit =
+      static_cast<std::int64_t>(std::ceil(std::max(0.0, fp.reenable_after_s) * options.loop.control_rate_hz));
   std::atomic<bool> stop{false}, abort{false};
-  std::string learner_error;
+  std::string learner_error, fault_error;
+  bool stopped_by_request = false;
   RtReport rt_report;
-  std::thread rt_thread([&] { run_rt_thread(options.loop, *rig.bus, run.control_step(), stop, abort, rt_report); });
   std::thread learner_thread([&] {
     try {
-      while (!abort.load() && !run.done())
+      while (!abort.load() && !run.done()) {
+        if (options.stop_request != nullptr && options.stop_request->load()) {
+          stopped_by_request = true;
+          break;
+        }
         if (!run.learner_poll()) std::this_thread::sleep_for(std::chrono::microseconds(50));
+      }
     } catch (const std::exception& e) {
       learner_error = e.what();
       abort.store(true);
     }
     stop.store(true, std::memory_order_release);
   });
-  learner_thread.join();
-  rt_thread.join();
 
-  RunSummary sum = run.finish(&rt_report);
-  if (!learner_error.empty()) {
-    throw RunError(ErrorKind::kRun, "the run stopped: " + learner_error);
+  // The RT loop, restarted after each re-activation of faulted drives (this thread is not RT).
+  int reenables_in_a_row = 0;
+  double fault_s = 0.0;
+  std::uint64_t completed_at_fault = 0;
+  for (;;) {
+    RtExit exit = RtExit::kStopped;
+    std::thread rt_thread([&] {
+      exit = run_rt_thread(options.loop, *rig.bus, run.control_step(), stop, abort, rt_report, fault_ticks_limit);
+    });
+    rt_thread.join();
+    if (exit != RtExit::kFaultedTooLong) break;
+    // The drives have been faulted for reenable_after_s: an episode completed since the last
+    // re-activation means they had come back, so this is a new fault.
+    const std::uint64_t completed = run.control_step().executor().counters().episodes_completed;
+    if (completed != completed_at_fault) {
+      reenables_in_a_row = 0;
+      fault_s = 0.0;
+      completed_at_fault = completed;
+    }
+    fault_s += std::max(0.0, fp.reenable_after_s);
+    if (reenables_in_a_row >= fp.max_reenables_in_a_row || fault_s >= fp.max_fault_s) {
+      char text[256];
+      std::snprintf(text, sizeof text,
+                    "the drives stayed faulted: %d re-activations in a row without a completed episode, %.1f s of "
+                    "faults (limits: %d, %.1f s)",
+                    reenables_in_a_row, fault_s, fp.max_reenables_in_a_row, fp.max_fault_s);
+      fault_error = text;
+      abort.store(true);
+      break;
+    }
+    ++reenables_in_a_row;
+    ++rt_report.reactivations;
+    rig.bus->activate();
+    auto state = std::make_unique<hal::JointState>();
+    const hal::BusStatus st = rig.bus->read(*state, hal::monotonic_ns() + static_cast<std::int64_t>(
+                                                                             options.loop.bus_timeout_s * 1e9));
+    if (st != hal::BusStatus::kOk) ++rt_report.reactivation_failures;
+    if (abort.load() || stop.load()) break;
   }
+  learner_thread.join();
+
+  if (!fault_error.empty()) run.note("run stopped: " + fault_error);
+  if (!learner_error.empty()) run.note("run stopped: " + learner_error);
+  if (stopped_by_request) run.note("run stopped on request (signal)");
+  RunSummary sum = run.finish(&rt_report);
+  if (!fault_error.empty()) throw RunError(ErrorKind::kRun, "the run stopped: " + fault_error + "; resume it with --resume");
+  if (!learner_error.empty()) throw RunError(ErrorKind::kRun, "the run stopped: " + learner_error);
+  if (stopped_by_request) throw RunError(ErrorKind::kRun, "the run was stopped (signal); resume it with --resume");
   return sum;
 }
 

@@ -34,7 +34,8 @@ target_link_libraries(lsps_sim_nao
   PUBLIC lsps::rt Threads::Threads
   PRIVATE SimTKsimbody SimTKmath SimTKcommon $<BUILD_INTERFACE:lsps_warnings>)
 if(TARGET lsps_hal)
-  target_link_libraries(lsps_sim_nao PUBLIC lsps_hal)
+  # nao_can_bus.hpp: the controller's side of the drive emulator's sensor frames (header-only).
+  target_link_libraries(lsps_sim_nao PUBLIC lsps_hal lsps_drive_emulator)
 else()
   # hal/ not built (yet): its interface header is all the plant needs.
   target_include_directories(lsps_sim_nao PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/hal/include>)

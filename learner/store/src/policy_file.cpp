@@ -122,6 +122,9 @@ PolicyFile decode_policy(const std::string& text, const std::string& origin) {
   const unsigned long stored = std::strtoul(crc_text.c_str(), &end, 16);
   if (end == crc_text.c_str() || (*end != '\n' && *end != '\0'))
     throw PolicyFileError(origin + ": malformed checksum line");
+  // The checksum line is the last line: anything after it is not covered by the checksum.
+  if (!(*end == '\0' || (*end == '\n' && end[1] == '\0')))
+    throw PolicyFileError(origin + ": text after the checksum line (the file is damaged or was appended to)");
   const std::uint32_t actual = crc32(body);
   if (stored != actual) {
     char msg[128];

@@ -18,12 +18,12 @@ const char* DriveEmulator::init(const DriveEmulatorConfig& config, Plant& plant,
   if (config.drives > plant.joints()) return "DriveEmulator: the plant has fewer joints than drives";
   if (!(config.dt_s > 0.0)) return "DriveEmulator: dt_s must be > 0";
   if (config.sensor_frames) {
-    hal::can::sensor::Readings probe;
+    sensor::Readings probe;
     if (!plant.sensor_readings(probe)) return "DriveEmulator: sensor frames asked for, but the plant has no sensors";
     if (config.mode != EmulatorMode::kLockstep) return "DriveEmulator: sensor frames are sent in lockstep mode only";
     if (config.sensor_interface < 0 || config.sensor_interface >= config.interfaces)
       return "DriveEmulator: sensor interface index out of range";
-    if (config.sensor_base_id <= 0xFF || config.sensor_base_id + hal::can::sensor::kResetOffset > 0x7FF)
+    if (config.sensor_base_id <= 0xFF || config.sensor_base_id + sensor::kResetOffset > 0x7FF)
       return "DriveEmulator: sensor base id must be in 0x100..0x7F0 (above the node ids)";
   }
   for (auto& row : drive_of_) row.fill(-1);
@@ -101,10 +101,10 @@ bool DriveEmulator::send(int iface, const Frame& f) {
 }
 
 void DriveEmulator::send_sensor_frames() {
-  hal::can::sensor::Readings r;
+  sensor::Readings r;
   if (!plant_->sensor_readings(r)) return;
-  Frame frames[hal::can::sensor::kFrames];
-  hal::can::sensor::pack(r, static_cast<std::uint8_t>(counters_.plant_steps & 0xFFu), config_.sensor_base_id, frames);
+  Frame frames[sensor::kFrames];
+  sensor::pack(r, static_cast<std::uint8_t>(counters_.plant_steps & 0xFFu), config_.sensor_base_id, frames);
   for (const Frame& f : frames) {
     if (send(config_.sensor_interface, f)) {
       ++counters_.sensor_frames_sent;
@@ -162,7 +162,7 @@ void DriveEmulator::handle(int iface, const Frame& f, std::int64_t now_ns) {
   const bool eff = hal::can::is_extended_frame(f);
   const std::uint32_t id = eff ? (f.can_id & CAN_EFF_MASK) : hal::can::standard_id(f);
   if (config_.sensor_frames && iface == config_.sensor_interface &&
-      hal::can::sensor::is_reset_frame(f, config_.sensor_base_id)) {
+      sensor::is_reset_frame(f, config_.sensor_base_id)) {
     ++counters_.reset_frames;
     if (plant_->reset()) {
       ++counters_.plant_resets;

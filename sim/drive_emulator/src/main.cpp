@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
   app.add_flag("--reset-on-disable", reset_on_disable,
                "reset the plant when every drive has been disabled (simulated episodes)");
   bool sensor_frames = false;
-  int sensor_id = static_cast<int>(lsps::hal::can::sensor::kDefaultBaseId);
+  int sensor_id = static_cast<int>(lsps::sim::sensor::kDefaultBaseId);
   app.add_flag("--sensor-frames", sensor_frames,
                "after each lockstep step send the plant's task sensors (4 frames at --sensor-id + 0..3 on the "
                "first interface) and accept the plant-reset frame at --sensor-id + 0x0F");

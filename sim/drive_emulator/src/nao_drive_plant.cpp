@@ -59,7 +59,7 @@ class NaoDrivePlant final : public Plant {
     return true;
   }
 
-  bool sensor_readings(hal::can::sensor::Readings& r) const override {
+  bool sensor_readings(sensor::Readings& r) const override {
     const NaoSensors& s = plant_.sensors();
     const double nan = std::nan("");
     r.head_height_m = failed_ ? nan : s.head_height_m;

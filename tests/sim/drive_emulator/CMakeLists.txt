@@ -1,4 +1,4 @@
-# sim/drive_emulator tests that need no kernel CAN: the sensor-frame codec (hal/can/sensor_protocol.hpp)
+# sim/drive_emulator tests that need no kernel CAN: the sensor-frame codec (sim/drive_emulator/.../sensor_protocol.hpp)
 # against the README's bytes, the emulator's sensor channel and reset frame over socketpair, and the
 # "nao" plant adapter against a NaoPlant stepped directly.
 lsps_add_gtest(lsps_drive_emulator_sensor_tests

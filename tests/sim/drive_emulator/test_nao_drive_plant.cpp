@@ -46,7 +46,7 @@ TEST(NaoDrivePlant, MatchesNaoPlantDrivenDirectly) {
     EXPECT_EQ(plant->velocity_rad_s(j), s.velocity_rad_s[k]) << j;
     EXPECT_EQ(plant->effort_Nm(j), s.effort_Nm[k]) << j;
   }
-  lsps::hal::can::sensor::Readings r;
+  lsps::sim::sensor::Readings r;
   ASSERT_TRUE(plant->sensor_readings(r));
   EXPECT_EQ(r.head_height_m, direct.sensors().head_height_m);
   EXPECT_EQ(r.right_sole_mean_m, direct.sensors().right_foot_mean_height_m);
@@ -65,7 +65,7 @@ TEST(NaoDrivePlant, DisabledDrivesAreLimp) {
   std::string error;
   auto plant = sim::make_plant("nao", nao_options(), error);
   ASSERT_NE(plant, nullptr) << error;
-  lsps::hal::can::sensor::Readings r;
+  lsps::sim::sensor::Readings r;
   ASSERT_TRUE(plant->sensor_readings(r));
   const double head0 = r.head_height_m;
   sim::ServoTarget targets[sim::kNaoJoints];  // default: disabled (no torque)

@@ -9,13 +9,13 @@
 
 #include "lsps/hal/can/frame_socket.hpp"
 #include "lsps/hal/can/mit_protocol.hpp"
-#include "lsps/hal/can/sensor_protocol.hpp"
+#include "lsps/sim/drive_emulator/sensor_protocol.hpp"
 #include "lsps/hal/clock.hpp"
 #include "lsps/sim/drive_emulator/drive_emulator.hpp"
 #include "lsps/sim/drive_emulator/damped_inertia_plant.hpp"
 
 namespace can = lsps::hal::can;
-namespace sensor = lsps::hal::can::sensor;
+namespace sensor = lsps::sim::sensor;
 namespace mit = lsps::hal::can::mit;
 namespace sim = lsps::sim;
 

@@ -5,9 +5,9 @@
 #include <cmath>
 #include <cstdint>
 
-#include "lsps/hal/can/sensor_protocol.hpp"
+#include "lsps/sim/drive_emulator/sensor_protocol.hpp"
 
-namespace sensor = lsps::hal::can::sensor;
+namespace sensor = lsps::sim::sensor;
 using lsps::hal::can::Frame;
 
 TEST(SensorProtocol, ReadmeExampleBytes) {

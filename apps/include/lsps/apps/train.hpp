@@ -3,6 +3,7 @@
 // settings.toml and lets run::Run replay the rollout log.
 #pragma once
 
+#include <atomic>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -35,6 +36,7 @@ struct TrainOptions {
   int extend_iterations = 0;         // > 0: with resume, run this many iterations in total
   bool quiet = false;                // no progress line
   RigFactory rig_factory;            // empty: make_rig
+  const std::atomic<bool>* stop_request = nullptr;  // set by SIGINT / SIGTERM: stop at the next episode boundary
 };
 
 // Throws CommandError.

@@ -2,6 +2,7 @@
 // does not decide. apps/ fills this in from its settings; a control stack from its own.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -21,6 +22,20 @@ struct LoopOptions {
   rt::RealtimeRequest realtime;
 };
 
+// What a training run does when the drives fault (a latched drive fault, a silent bus, a plant that
+// failed): the executor aborts the episode in flight (counted; the schedule rejects it and runs it
+// again) and holds the last commanded posture. A fault that lasts `reenable_after_s` makes the RT
+// loop hand the bus back; the run re-activates the drives (hal::JointBus::activate: clear latched
+// faults, enable) and, when they answer, starts the RT loop again. After `max_reenables_in_a_row`
+// re-activations without a completed episode in between, or faults adding up to `max_fault_s`
+// without one, the run stops with RunError (kRun, exit code 4 in the lsps command); the run folder
+// stays resumable.
+struct FaultPolicy {
+  double reenable_after_s = 0.2;
+  int max_reenables_in_a_row = 5;
+  double max_fault_s = 30.0;
+};
+
 struct RunOptions {
   std::filesystem::path folder;      // the run folder (created; must not hold another run)
   bool resume = false;               // continue the run in `folder` (replays its rollout log)
@@ -35,6 +50,11 @@ struct RunOptions {
   // Where the bus is, for the silent-bus message (e.g. "on can0 (is the drive powered?)").
   std::string bus_hint;
   LoopOptions loop;
+  FaultPolicy faults;
+  // Set from anywhere (a signal handler: a lock-free atomic store is async-signal-safe) to stop
+  // the run: the RT loop ends at the next episode boundary (or at once while faulted), the drives
+  // are deactivated, and train() throws RunError (kRun) naming the stop. The folder stays resumable.
+  const std::atomic<bool>* stop_request = nullptr;
   bool quiet = false;                // no progress line on stderr
   bool plot = true;                  // curve.png with gnuplot (the CSV is always written)
   // Called on the learner thread after every evaluated policy (for a host's own progress display).

@@ -64,6 +64,9 @@ class Run {
   // side measured (our RT thread's report; a host passes what it has, or nothing).
   RunSummary finish(const RtReport* rt = nullptr);
 
+  // A line in the run's events.log (UTC-stamped).
+  void note(const std::string& text);
+
   const learner::LearningSession& session() const;
   const RunOptions& options() const;
 

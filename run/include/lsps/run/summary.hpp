@@ -28,6 +28,9 @@ struct RtReport {
   std::uint64_t nonfinite_actions = 0, nonfinite_rewards = 0;
   std::uint64_t bus_timeouts = 0, bus_errors = 0, bus_partial = 0;
   std::uint64_t rt_heap_allocations = 0;
+  std::uint64_t loop_runs = 0;        // RT loop starts: 1 + re-activations after a fault
+  std::uint64_t reactivations = 0;    // the drives re-activated after a lasting fault
+  std::uint64_t reactivation_failures = 0;  // ... that did not bring them back
 };
 
 struct RunSummary {

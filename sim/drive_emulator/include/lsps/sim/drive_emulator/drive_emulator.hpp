@@ -46,11 +46,11 @@ struct DriveEmulatorConfig {
   // Emulator-only convention for simulated episodes over CAN: when the last enabled drive receives
   // the disable frame, the plant is reset to its initial state (real drives ignore this).
   bool reset_plant_when_all_disabled = false;
-  // Sensor channel (hal/can/sensor_protocol.hpp): after each lockstep step's replies the plant's
+  // Sensor channel (sim/drive_emulator/.../sensor_protocol.hpp): after each lockstep step's replies the plant's
   // task sensors go out as 4 frames at sensor_base_id + 0..3 on interface sensor_interface, and a
   // reset frame at sensor_base_id + 0x0F resets the plant. Needs a plant with sensor_readings().
   bool sensor_frames = false;
-  std::uint32_t sensor_base_id = hal::can::sensor::kDefaultBaseId;
+  std::uint32_t sensor_base_id = sensor::kDefaultBaseId;
   int sensor_interface = 0;
 };
 

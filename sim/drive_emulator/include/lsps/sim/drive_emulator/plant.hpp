@@ -10,7 +10,7 @@
 #include <algorithm>
 #include <limits>
 
-#include "lsps/hal/can/sensor_protocol.hpp"
+#include "lsps/sim/drive_emulator/sensor_protocol.hpp"
 
 namespace lsps::sim {
 
@@ -48,7 +48,7 @@ class Plant {
   virtual bool reset() { return false; }
   // Task sensors after the last step (head and sole heights, sole forces: what a robot's IMU and
   // foot boards would send), for the emulator's sensor frames. False if the plant has none.
-  virtual bool sensor_readings(hal::can::sensor::Readings& /*out*/) const { return false; }
+  virtual bool sensor_readings(sensor::Readings& /*out*/) const { return false; }
 };
 
 }  // namespace lsps::sim

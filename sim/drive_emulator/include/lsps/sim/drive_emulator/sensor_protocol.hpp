@@ -2,7 +2,7 @@
 // every control period, so a balance task's reward (head height, sole heights, sole forces) reaches
 // the controller on the same bus as the joint replies. lsps-drive-emu sends them after each
 // lockstep step's replies (plants that have these sensors, e.g. the Simbody NAO); the nao-stand
-// CAN rig receives them. Layout (also in sim/drive_emulator/README.md, "Sensor frames"):
+// CAN rig receives them. The drive emulator's protocol, not a hal one: hal/ stays generic. Layout (also in sim/drive_emulator/README.md, "Sensor frames"):
 //
 //   id base + k, k = 0..3, 11-bit, DLC 7:  [seq][a23..16][a15..8][a7..0][b23..16][b15..8][b7..0]
 //   seq: the plant step count modulo 256, the same in all four frames of one step;
@@ -27,7 +27,9 @@
 
 #include "lsps/hal/can/frame.hpp"
 
-namespace lsps::hal::can::sensor {
+namespace lsps::sim::sensor {
+
+using hal::can::Frame;
 
 inline constexpr std::uint32_t kDefaultBaseId = 0x100;
 inline constexpr int kFrames = 4;
@@ -125,4 +127,4 @@ inline bool is_reset_frame(const Frame& f, std::uint32_t base_id) noexcept {
   return true;
 }
 
-}  // namespace lsps::hal::can::sensor
+}  // namespace lsps::sim::sensor
