@@ -193,6 +193,8 @@ int run_cli(int argc, const char* const* argv, const RigFactory& rig_factory) {
       std::printf("updated %s -> %s (version %llu) from %d rollouts (mean return %.6g), %d skipped\n", policy.c_str(),
                   o.out.c_str(), static_cast<unsigned long long>(r.new_version), r.rollouts_used, r.mean_return,
                   r.rollouts_skipped);
+      if (r.damaged_regions > 0)
+        std::printf("the log has %d damaged region(s); every intact record around them was used\n", r.damaged_regions);
       return 0;
     }
     if (*play_cmd) {

@@ -70,9 +70,18 @@ UpdateReport offline_update(const UpdateOptions& o) {
     batch.push_back(e.to_rollout());
     sum += e.total_return();
   }
+  std::string damage;
+  if (!scan.damaged.empty()) {
+    damage = "; " + std::to_string(scan.damaged.size()) + " damaged region(s) skipped, at byte";
+    for (std::size_t k = 0; k < scan.damaged.size() && k < 8; ++k) damage += " " + std::to_string(scan.damaged[k].offset);
+    if (scan.damaged.size() > 8) damage += " ...";
+    damage += " (" + scan.damaged.front().problem + ")";
+  }
+  rep.damaged_regions = static_cast<int>(scan.damaged.size());
   if (batch.empty())
     throw CommandError(kExitUsage, o.rollouts.string() + ": no usable rollout drawn from policy version " +
-                                       std::to_string(pf.version) + " (use --all to learn from every rollout)");
+                                       std::to_string(pf.version) + " among " + std::to_string(scan.episodes.size()) +
+                                       " intact records (use --all to learn from every rollout)" + damage);
   s.run.rollouts_per_iteration = static_cast<int>(batch.size());
   std::unique_ptr<learner::Learner> l;
   try {

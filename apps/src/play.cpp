@@ -30,7 +30,7 @@ PlayReport play(const PlayOptions& o) {
   }
   PlayReport rep;
   try {
-    rep = run::play(rig, pf.policy.mean, pf.version, o.episodes, loop_options(s));
+    rep = run::play(rig, pf.policy.mean, pf.version, o.episodes, loop_options(s), o.timeout_s_per_episode);
   } catch (const run::RunError& e) {
     throw CommandError(exit_code_of(e), e.what());
   }

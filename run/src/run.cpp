@@ -156,22 +156,40 @@ Run::Run(Rig& rig, std::unique_ptr<learner::Learner> learner, const RunOptions& 
       // The settings in force (a resume may extend the iterations): the next resume reads these.
       if (!options.settings_text.empty()) store::write_file_atomically(dir / store::kSettingsFile, options.settings_text);
       const store::RolloutLogScan scan = store::scan_rollout_log(dir / store::kRolloutLogFile);
-      for (learner::LoggedEpisode e : scan.episodes) {
+      // The intact records before the first damage replay the run bit-exactly. Intact records
+      // after a damaged one were learned from it (their policies came from an update that saw it),
+      // so they cannot be replayed; they are kept, byte for byte, in a salvage log beside the run
+      // (lsps update and analysis read them), never deleted.
+      if (scan.prefix_records < scan.episodes.size()) {
+        const std::uint64_t at = scan.valid_bytes;
+        const fs::path salvage = dir / ("rollouts.salvaged-" + std::to_string(at) + ".lsrl");
+        const std::size_t kept = store::copy_intact_records(dir / store::kRolloutLogFile, scan, at, salvage);
+        s.summary.salvaged_records = kept;
+        const std::string text = "resume: damaged record at byte " + std::to_string(at) + " (" + scan.tail_problem +
+                                 "); " + std::to_string(scan.damaged.size()) + " damaged region(s); the " +
+                                 std::to_string(kept) + " intact records after it are kept in " +
+                                 salvage.filename().string() + " (not replayed: they depend on the lost record)";
+        s.events->line(text);
+        s.progress->message("lsps: " + text);
+      }
+      for (std::size_t k = 0; k < scan.prefix_records; ++k) {
+        learner::LoggedEpisode e = scan.episodes[k];
         s.session->replay(e);
         s.prior_wall_s = e.wall_s;
       }
-      s.summary.replayed_episodes = scan.episodes.size();
+      s.summary.damaged_regions = scan.damaged.size();
+      s.summary.replayed_episodes = scan.prefix_records;
       s.summary.dropped_tail_bytes = scan.dropped_bytes;
       s.summary.sessions = previous_sessions(dir) + 1;
       s.log = std::make_unique<store::RolloutLogWriter>(
           store::RolloutLogWriter::append_after(dir / store::kRolloutLogFile, scan.valid_bytes));
-      s.events->line("resume: replayed " + std::to_string(scan.episodes.size()) + " episodes (" +
+      s.events->line("resume: replayed " + std::to_string(scan.prefix_records) + " episodes (" +
                      std::to_string(s.session->round()) + " updates)" +
                      (scan.dropped_bytes ? "; dropped " + std::to_string(scan.dropped_bytes) +
                                                " bytes of a torn tail (" + scan.tail_problem + ")"
                                          : std::string("; the log ended cleanly")));
       if (!options.quiet)
-        s.progress->message("lsps: resuming " + dir.string() + ": " + std::to_string(scan.episodes.size()) +
+        s.progress->message("lsps: resuming " + dir.string() + ": " + std::to_string(scan.prefix_records) +
                             " episodes replayed, " + std::to_string(s.session->round()) + " updates" +
                             (scan.dropped_bytes ? ", torn tail of " + std::to_string(scan.dropped_bytes) + " bytes dropped"
                                                 : ""));

@@ -27,6 +27,8 @@ std::string summary_json(const RunSummary& s) {
   j["iterations_done"] = s.iterations_done;
   j["replayed_episodes"] = s.replayed_episodes;
   j["dropped_tail_bytes"] = s.dropped_tail_bytes;
+  j["damaged_regions"] = s.damaged_regions;
+  j["salvaged_records"] = s.salvaged_records;
   j["first_eval_return"] = finite_or_null(s.first_eval_return);
   j["final_eval_return"] = finite_or_null(s.final_eval_return);
   j["best_return"] = finite_or_null(s.best_return);

@@ -110,6 +110,45 @@ LoggedEpisode decode_episode(const std::string& payload) {
   return e;
 }
 
+namespace {
+
+// The record at `pos`, if it is intact: its payload length; -1 otherwise (and why in `why`).
+long long intact_record_at(const std::string& bytes, std::size_t pos, LoggedEpisode* out, std::string& why) {
+  const std::size_t left = bytes.size() - pos;
+  if (left < 12) {
+    why = "torn record header";
+    return -1;
+  }
+  std::uint32_t magic = 0, length = 0;
+  std::memcpy(&magic, bytes.data() + pos, 4);
+  std::memcpy(&length, bytes.data() + pos + 4, 4);
+  if (magic != kRecordMagic || length > kMaxPayload) {
+    why = "damaged record header";
+    return -1;
+  }
+  if (left < 12 + static_cast<std::size_t>(length)) {
+    why = "torn record (" + std::to_string(left) + " of " + std::to_string(12 + length) + " bytes)";
+    return -1;
+  }
+  std::uint32_t stored_crc = 0;
+  std::memcpy(&stored_crc, bytes.data() + pos + 8 + length, 4);
+  const std::string payload = bytes.substr(pos + 8, length);
+  if (crc32(payload) != stored_crc) {
+    why = "checksum mismatch";
+    return -1;
+  }
+  try {
+    LoggedEpisode e = decode_episode(payload);
+    if (out != nullptr) *out = std::move(e);
+  } catch (const std::exception& ex) {
+    why = std::string("undecodable record (") + ex.what() + ")";
+    return -1;
+  }
+  return static_cast<long long>(length);
+}
+
+}  // namespace
+
 RolloutLogScan scan_rollout_log(const std::filesystem::path& path) {
   const std::string bytes = read_whole_file(path);
   if (bytes.size() < kHeaderBytes || std::memcmp(bytes.data(), kFileMagic, 8) != 0)
@@ -121,44 +160,54 @@ RolloutLogScan scan_rollout_log(const std::filesystem::path& path) {
                              ", this lsps reads version " + std::to_string(kRolloutLogVersion));
   RolloutLogScan scan;
   std::size_t pos = kHeaderBytes;
+  bool in_prefix = true;
+  scan.valid_bytes = pos;
   while (pos < bytes.size()) {
-    const std::size_t left = bytes.size() - pos;
-    auto stop = [&](const std::string& why) {
-      scan.tail_problem = why + " at byte " + std::to_string(pos);
-      scan.dropped_bytes = left;
-    };
-    if (left < 12) {
-      stop("torn record header");
-      break;
+    LoggedEpisode e;
+    std::string why;
+    const long long length = intact_record_at(bytes, pos, &e, why);
+    if (length >= 0) {
+      scan.episodes.push_back(std::move(e));
+      scan.offsets.push_back(pos);
+      pos += 12 + static_cast<std::size_t>(length);
+      if (in_prefix) {
+        scan.prefix_records = scan.episodes.size();
+        scan.valid_bytes = pos;
+      }
+      continue;
     }
-    std::uint32_t magic = 0, length = 0;
-    std::memcpy(&magic, bytes.data() + pos, 4);
-    std::memcpy(&length, bytes.data() + pos + 4, 4);
-    if (magic != kRecordMagic || length > kMaxPayload) {
-      stop("damaged record header");
-      break;
+    // Damage: the next position where an intact record starts (the magic is the sync marker; the
+    // length and the checksum confirm it), or the end of the file.
+    if (in_prefix) scan.tail_problem = why + " at byte " + std::to_string(pos);
+    in_prefix = false;
+    std::size_t next = pos + 1;
+    std::string ignored;
+    for (; next + 12 <= bytes.size(); ++next) {
+      if (std::memcmp(bytes.data() + next, &kRecordMagic, 4) != 0) continue;
+      if (intact_record_at(bytes, next, nullptr, ignored) >= 0) break;
     }
-    if (left < 12 + static_cast<std::size_t>(length)) {
-      stop("torn record (" + std::to_string(left) + " of " + std::to_string(12 + length) + " bytes)");
-      break;
-    }
-    std::uint32_t stored_crc = 0;
-    std::memcpy(&stored_crc, bytes.data() + pos + 8 + length, 4);
-    const std::string payload = bytes.substr(pos + 8, length);
-    if (crc32(payload) != stored_crc) {
-      stop("checksum mismatch");
-      break;
-    }
-    try {
-      scan.episodes.push_back(decode_episode(payload));
-    } catch (const std::exception& ex) {
-      stop(std::string("undecodable record (") + ex.what() + ")");
-      break;
-    }
-    pos += 12 + length;
+    if (next + 12 > bytes.size()) next = bytes.size();
+    scan.damaged.push_back({pos, next - pos, next == bytes.size() ? why + " (to the end of the file)" : why});
+    pos = next;
   }
-  scan.valid_bytes = pos;  // the start of the first bad record, or the end of the file
+  scan.dropped_bytes = bytes.size() - scan.valid_bytes;
   return scan;
+}
+
+std::size_t copy_intact_records(const std::filesystem::path& path, const RolloutLogScan& scan,
+                                std::uint64_t from_offset, const std::filesystem::path& out) {
+  const std::string bytes = read_whole_file(path);
+  std::string copy = file_header();
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < scan.offsets.size(); ++k) {
+    if (scan.offsets[k] < from_offset) continue;
+    std::uint32_t length = 0;
+    std::memcpy(&length, bytes.data() + scan.offsets[k] + 4, 4);
+    copy.append(bytes, scan.offsets[k], 12 + static_cast<std::size_t>(length));
+    ++n;
+  }
+  write_file_atomically(out, copy);
+  return n;
 }
 
 RolloutLogWriter RolloutLogWriter::create(const std::filesystem::path& path) {

@@ -214,27 +214,52 @@ TEST(RolloutLog, ATornTailIsDetectedAndDroppedAtEveryByte) {
   }
 }
 
-TEST(RolloutLog, ADamagedRecordStopsTheScanAndAResumeContinuesAfterTheGoodOnes) {
+TEST(RolloutLog, ADamagedRecordCostsThatRecordOnlyAndIsReportedWhereItIs) {
   const fs::path dir = fresh_dir("log_damaged");
   {
     RolloutLogWriter w = RolloutLogWriter::create(dir / "r.lsrl");
     for (std::uint64_t id = 1; id <= 5; ++id) w.append(sample_episode(id));
   }
-  std::string bytes = read_whole_file(dir / "r.lsrl");
+  const std::string clean_bytes = read_whole_file(dir / "r.lsrl");
   const RolloutLogScan clean = scan_rollout_log(dir / "r.lsrl");
-  // Find where record 4 starts: the size of a log of the first three.
-  std::uint64_t three = 0;
+  ASSERT_EQ(clean.episodes.size(), 5u);
+  ASSERT_TRUE(clean.damaged.empty());
+  // Record 4 starts where a log of the first three ends.
   {
     RolloutLogWriter w = RolloutLogWriter::create(dir / "three.lsrl");
     for (std::uint64_t id = 1; id <= 3; ++id) w.append(sample_episode(id));
   }
-  three = fs::file_size(dir / "three.lsrl");
-  bytes[three + 40] = static_cast<char>(bytes[three + 40] ^ 0x10);  // one bit inside record 4's payload
+  const std::uint64_t three = fs::file_size(dir / "three.lsrl");
+  ASSERT_EQ(clean.offsets[3], three);
+  const std::uint64_t four_end = clean.offsets[4];
+  // One flipped bit anywhere in record 4 (its magic, its length, its payload, its checksum): the
+  // reader skips that record and finds record 5 again.
+  for (std::uint64_t at = three; at < four_end; at += 5) {
+    std::string bytes = clean_bytes;
+    bytes[at] = static_cast<char>(bytes[at] ^ 0x10);
+    write_file_atomically(dir / "r.lsrl", bytes);
+    const RolloutLogScan scan = scan_rollout_log(dir / "r.lsrl");
+    ASSERT_EQ(scan.episodes.size(), 4u) << "bit flipped at byte " << at;
+    EXPECT_EQ(scan.episodes[3].episode_id, 5u);
+    expect_same(scan.episodes[3], clean.episodes[4]);
+    EXPECT_EQ(scan.prefix_records, 3u);
+    EXPECT_EQ(scan.valid_bytes, three);
+    ASSERT_EQ(scan.damaged.size(), 1u);
+    EXPECT_EQ(scan.damaged[0].offset, three);
+    EXPECT_EQ(scan.damaged[0].bytes, four_end - three);
+    EXPECT_FALSE(scan.tail_problem.empty());
+  }
+  // The intact records after the damage, copied byte for byte into a log of their own.
+  std::string bytes = clean_bytes;
+  bytes[three + 40] = static_cast<char>(bytes[three + 40] ^ 0x10);
   write_file_atomically(dir / "r.lsrl", bytes);
   const RolloutLogScan scan = scan_rollout_log(dir / "r.lsrl");
-  EXPECT_EQ(scan.episodes.size(), 3u);
   EXPECT_NE(scan.tail_problem.find("checksum"), std::string::npos) << scan.tail_problem;
-  EXPECT_EQ(scan.valid_bytes, three);
+  EXPECT_EQ(copy_intact_records(dir / "r.lsrl", scan, scan.valid_bytes, dir / "salvage.lsrl"), 1u);
+  const RolloutLogScan salvage = scan_rollout_log(dir / "salvage.lsrl");
+  ASSERT_EQ(salvage.episodes.size(), 1u);
+  expect_same(salvage.episodes[0], clean.episodes[4]);
+  // A resume continues after the intact prefix (the later records were salvaged first).
   {
     RolloutLogWriter w = RolloutLogWriter::append_after(dir / "r.lsrl", scan.valid_bytes);
     w.append(sample_episode(11));
@@ -244,6 +269,30 @@ TEST(RolloutLog, ADamagedRecordStopsTheScanAndAResumeContinuesAfterTheGoodOnes) 
   EXPECT_EQ(after.dropped_bytes, 0u);
   expect_same(after.episodes[3], sample_episode(11));
   expect_same(after.episodes[2], clean.episodes[2]);
+}
+
+TEST(RolloutLog, TwoDamagedRecordsAndATornTailAreEachReported) {
+  const fs::path dir = fresh_dir("log_damaged2");
+  {
+    RolloutLogWriter w = RolloutLogWriter::create(dir / "r.lsrl");
+    for (std::uint64_t id = 1; id <= 6; ++id) w.append(sample_episode(id));
+  }
+  const RolloutLogScan clean = scan_rollout_log(dir / "r.lsrl");
+  std::string bytes = read_whole_file(dir / "r.lsrl");
+  bytes[clean.offsets[1] + 30] ^= 0x01;  // record 2
+  bytes[clean.offsets[3] + 2] ^= 0x40;   // record 4's magic
+  bytes.resize(bytes.size() - 7);        // record 6 torn
+  write_file_atomically(dir / "r.lsrl", bytes);
+  const RolloutLogScan scan = scan_rollout_log(dir / "r.lsrl");
+  ASSERT_EQ(scan.episodes.size(), 3u);  // records 1, 3, 5
+  EXPECT_EQ(scan.episodes[0].episode_id, 1u);
+  EXPECT_EQ(scan.episodes[1].episode_id, 3u);
+  EXPECT_EQ(scan.episodes[2].episode_id, 5u);
+  ASSERT_EQ(scan.damaged.size(), 3u);
+  EXPECT_EQ(scan.damaged[0].offset, clean.offsets[1]);
+  EXPECT_EQ(scan.damaged[1].offset, clean.offsets[3]);
+  EXPECT_EQ(scan.damaged[2].offset, clean.offsets[5]);
+  EXPECT_EQ(scan.prefix_records, 1u);
 }
 
 TEST(RolloutLog, RejectsAFileThatIsNotALog) {

@@ -22,6 +22,7 @@ struct UpdateOptions {
 struct UpdateReport {
   int rollouts_used = 0;
   int rollouts_skipped = 0;  // other versions, evaluations, rejected
+  int damaged_regions = 0;   // stretches of the log that were damaged (each costs its record only)
   double mean_return = 0.0;
   std::uint64_t new_version = 0;
 };
@@ -33,6 +34,7 @@ struct PlayOptions {
   int episodes = 1;
   std::string filmstrip;  // "": none
   RigFactory rig_factory; // empty: make_rig
+  double timeout_s_per_episode = 60.0;  // no episode finished within this: the bus is dead, play stops
 };
 using run::PlayReport;
 PlayReport play(const PlayOptions& o);  // throws CommandError

@@ -44,6 +44,8 @@ struct RunSummary {
   learner::SessionCounters counters;
   std::uint64_t replayed_episodes = 0;
   std::uint64_t dropped_tail_bytes = 0;
+  std::uint64_t damaged_regions = 0;   // stretches of the log the reader skipped (resume)
+  std::uint64_t salvaged_records = 0;  // intact records after a damage, kept in rollouts.salvaged-*.lsrl
   double first_eval_return = 0.0, final_eval_return = 0.0, best_return = 0.0;
   std::vector<std::pair<std::string, double>> final_metrics;
   int iterations_done = 0;

@@ -30,6 +30,11 @@
 namespace lsps::sim::sensor {
 
 using hal::can::Frame;
+using hal::can::is_error_frame;
+using hal::can::is_extended_frame;
+using hal::can::is_remote_frame;
+using hal::can::make_frame;
+using hal::can::standard_id;
 
 inline constexpr std::uint32_t kDefaultBaseId = 0x100;
 inline constexpr int kFrames = 4;
