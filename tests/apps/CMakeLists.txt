@@ -6,7 +6,7 @@ lsps_add_gtest(lsps_apps_unit_tests
 
 lsps_add_gtest(lsps_apps_run_tests
   SOURCES test_train.cpp test_kill_resume.cpp test_faults.cpp
-  LIBS lsps_apps Threads::Threads nlohmann_json::nlohmann_json
+  LIBS lsps_apps Threads::Threads
   LABELS tsan
   TIMEOUT 600)
 target_compile_definitions(lsps_apps_run_tests PRIVATE LSPS_BINARY="$<TARGET_FILE:lsps>")

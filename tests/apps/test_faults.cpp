@@ -203,7 +203,8 @@ TEST(Faults, SettingsThatCrashedOrPassedSilentlyAreRefusedWithExitCode2) {
       {"--set", "rt.control_rate_hz=1e-9"}, {"--set", "nao.alpha=nan"}, {"--set", "learner.em_iterations=2000000000"},
       {"--set", "policy.latent=11"} /* > arm.joints = 4 */, {"--config", fs::temp_directory_path().string()}};
   for (const auto& extra : bad) {
-    std::vector<std::string> args = small_arm(dir);
+    // Nothing else names the setting under test (the named options come before --set).
+    std::vector<std::string> args = {"train", "--task", "arm-ik", "--out", dir.string(), "-q", "--set", "arm.joints=4"};
     args.insert(args.end(), extra.begin(), extra.end());
     EXPECT_EQ(cli(args), kExitUsage) << extra[0] << " " << extra[1];
     EXPECT_FALSE(fs::exists(dir / "settings.toml")) << "a refused run left a folder behind: " << extra[1];
