@@ -6,8 +6,8 @@
 //   1. run::train — lsps runs the RT thread and the learner thread;
 //   2. run::Run step-wise — the stack's own RT thread calls rt_step() once per period and does the
 //      bus I/O itself, its own non-RT thread calls learner_poll().
-// Each must learn: the mean policy's return improves by at least a factor 3 (it starts at
-// the stretched arm, far from the goal), and the RT thread allocates nothing (0 heap allocations
+// Each must learn: the mean policy's return improves by at least a factor 5 (it starts at
+// the stretched arm, 0.86 m from the goal), and the RT thread allocates nothing (0 heap allocations
 // counted by the allocation probe in run 1; the probe armed around the stack's RT loop in run 2).
 #include <atomic>
 #include <cmath>
@@ -30,6 +30,7 @@ namespace {
 
 constexpr int kJoints = 3, kFeatures = 6, kLatent = 2, kSteps = 40;
 constexpr double kPeriod_s = 0.01;
+constexpr double kFactor = 5.0;  // the mean policy's return must grow at least this much
 
 // The stack's robot: three servos that follow their commands with a first-order lag.
 class LaggingServoBus final : public hal::JointBus {
@@ -67,9 +68,10 @@ class ReachTask final : public hal::ControlTask {
       x += 0.3 * std::cos(angle);
       y += 0.3 * std::sin(angle);
     }
-    const double d2 = (x - 0.2) * (x - 0.2) + (y - 0.5) * (y - 0.5);
-    if (t == kSteps - 1) final_distance_m_ = std::sqrt(d2);
-    return t >= kSteps / 2 ? -d2 : 0.0;
+    const double d = std::hypot(x - 0.2, y - 0.5);
+    if (t == kSteps - 1) final_distance_m_ = d;
+    // Positive rewards (the EM weights rollouts by them), rising as the hand nears the goal.
+    return t >= kSteps / 2 ? std::exp(-4.0 * d) : 0.0;
   }
   double terminal_reward(const hal::JointVector&) noexcept override { return 0.0; }
   int episode_metrics(double* out, int capacity) noexcept override {
@@ -101,14 +103,14 @@ std::unique_ptr<lsps::learner::Learner> make_learner(const run::Rig& rig) {
   o.common.rollouts_per_update = 20;
   o.common.variance_floor = 1e-6;
   o.noise = lsps::learner::NoiseModel::kDiagonal;
-  auto init = lsps::learner::random_initial_policy(rig.shape.initial_mean, kLatent, 0.05, 0.1, 7);
+  auto init = lsps::learner::random_initial_policy(rig.shape.initial_mean, kLatent, 0.2, 0.3, 7);
   return std::make_unique<lsps::learner::Peppcer>(rig.shape.features_pt, std::move(init), o);
 }
 
 run::RunOptions options(const std::filesystem::path& dir) {
   run::RunOptions o;
   o.folder = dir;
-  o.iterations = 25;
+  o.iterations = 40;
   o.seed = 3;
   o.task_name = "reach3";
   o.algorithm_name = "peppcer-diag";
@@ -122,9 +124,9 @@ run::RunOptions options(const std::filesystem::path& dir) {
 
 bool learned(const char* what, const run::RunSummary& s) {
   const double first = s.first_eval_return, last = s.final_eval_return;
-  const bool improved = std::isfinite(first) && std::isfinite(last) && first < 0.0 && last >= first / 3.0;
-  std::printf("%s: mean-policy return %.5f -> %.5f (improved x%.1f), %llu episodes, RT heap allocations %llu\n",
-              what, first, last, first / last, static_cast<unsigned long long>(s.counters.episodes),
+  const bool improved = std::isfinite(first) && std::isfinite(last) && first > 0.0 && last >= kFactor * first;
+  std::printf("%s: mean-policy return %.5f -> %.5f (x%.1f, needs x%.1f), %llu episodes, RT heap allocations %llu\n",
+              what, first, last, last / first, kFactor, static_cast<unsigned long long>(s.counters.episodes),
               static_cast<unsigned long long>(s.rt.rt_heap_allocations));
   return s.finished && improved && s.rt.rt_heap_allocations == 0;
 }
@@ -167,6 +169,11 @@ int main() {
   run::RunSummary b = r.finish();
   b.rt.rt_heap_allocations = rt_allocations;
   if (!learned("run::Run step-wise", b)) return 2;
+  // One implementation: the step-wise run in the stack's threads is the same run, bit for bit.
+  if (b.final_eval_return != a.final_eval_return) {
+    std::printf("the step-wise run ended at %.17g, run::train at %.17g\n", b.final_eval_return, a.final_eval_return);
+    return 3;
+  }
   std::filesystem::remove_all(base);
   return 0;
 }
