@@ -66,11 +66,15 @@ std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
 // A bus that never answers.
 class SilentBus final : public lsps::hal::JointBus {
  public:
-  int joints() const noexcept override { return 10; }
+  explicit SilentBus(int joints) : joints_(joints) {}
+  int joints() const noexcept override { return joints_; }
   lsps::hal::BusStatus write(const lsps::hal::JointCommand&) noexcept override { return lsps::hal::BusStatus::kOk; }
   lsps::hal::BusStatus read(lsps::hal::JointState&, std::int64_t) noexcept override {
     return lsps::hal::BusStatus::kTimeout;
   }
+
+ private:
+  int joints_;
 };
 
 // Wraps the arm task: every 4th episode's reward at step 7 is NaN (as a broken sensor would give).
@@ -195,7 +199,7 @@ TEST(Train, ASilentBusAtStartIsAClearErrorWithExitCode3) {
   const fs::path dir = fresh_dir("silent");
   const RigFactory silent = [](const Settings& s) {
     Rig rig = make_arm_rig(s);
-    rig.bus = std::make_shared<SilentBus>();
+    rig.bus = std::make_shared<SilentBus>(rig.bus->joints());
     return rig;
   };
   TrainOptions o;
