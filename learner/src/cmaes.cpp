@@ -20,11 +20,14 @@ Cmaes::Cmaes(Eigen::VectorXd mean0, CmaesOptions options)
   lambda_ = options_.lambda > 0 ? options_.lambda : 4 + static_cast<int>(std::floor(3.0 * std::log(n)));
   if (lambda_ < 2) throw std::invalid_argument("CMA-ES: lambda must be >= 2");
   mu_ = lambda_ / 2;
-  weights_.resize(mu_);
-  for (int i = 0; i < mu_; ++i)
-    weights_(i) = std::log((lambda_ + 1) / 2.0) - std::log(static_cast<double>(i + 1));
-  weights_ /= weights_.sum();
-  mueff_ = 1.0 / weights_.squaredNorm();
+  // w'_i = ln((λ+1)/2) − ln i for all λ (tutorial eq. 49); μ_eff over the positive ones (eq. 52's
+  // μ_eff⁻ over the rest).
+  Eigen::VectorXd w_prime(lambda_);
+  for (int i = 0; i < lambda_; ++i)
+    w_prime(i) = std::log((lambda_ + 1) / 2.0) - std::log(static_cast<double>(i + 1));
+  const Eigen::VectorXd w_pos = w_prime.head(mu_), w_neg = w_prime.tail(lambda_ - mu_);
+  mueff_ = w_pos.sum() * w_pos.sum() / w_pos.squaredNorm();
+  const double mueff_neg = w_neg.squaredNorm() > 0.0 ? w_neg.sum() * w_neg.sum() / w_neg.squaredNorm() : 0.0;
 
   cc_ = (4.0 + mueff_ / n) / (n + 4.0 + 2.0 * mueff_ / n);
   cs_ = (mueff_ + 2.0) / (n + mueff_ + 5.0);
@@ -35,6 +38,17 @@ Cmaes::Cmaes(Eigen::VectorXd mean0, CmaesOptions options)
     const double factor = (n + 2.0) / 3.0;
     c1_ = std::min(1.0, c1_ * factor);
     cmu_ = std::min(1.0 - c1_, cmu_ * factor);
+  }
+  // Eq. 53: positive weights sum to 1; the negative ones (active CMA, full C only) are scaled so
+  // that they neither outweigh the positive update (α_μ⁻, α_μeff⁻) nor can make C indefinite
+  // (α_posdef⁻). Without them the λ − μ worst get weight 0 (the pre-2016 default).
+  weights_ = Eigen::VectorXd::Zero(lambda_);
+  weights_.head(mu_) = w_pos / w_pos.sum();
+  const double neg_sum = -w_neg.sum();  // Σ |w'_i| over the non-positive ones
+  if (options_.active && !options_.separable && neg_sum > 0.0 && cmu_ > 0.0) {
+    const double alpha = std::min({1.0 + c1_ / cmu_, 1.0 + 2.0 * mueff_neg / (mueff_ + 2.0),
+                                   (1.0 - c1_ - cmu_) / (n * cmu_)});
+    weights_.tail(lambda_ - mu_) = alpha / neg_sum * w_neg;
   }
   damps_ = 1.0 + 2.0 * std::max(0.0, std::sqrt((mueff_ - 1.0) / (n + 1.0)) - 1.0) + cs_;
   chi_n_ = std::sqrt(n) * (1.0 - 1.0 / (4.0 * n) + 1.0 / (21.0 * n * n));
@@ -47,7 +61,7 @@ Cmaes::Cmaes(Eigen::VectorXd mean0, CmaesOptions options)
   } else {
     c_ = Eigen::MatrixXd::Identity(n_index, n_index);
     b_ = Eigen::MatrixXd::Identity(n_index, n_index);
-    decomposition_gap_ = static_cast<std::uint64_t>(std::max(1.0, std::floor(0.5 / ((c1_ + cmu_) * n))));
+    lazy_gap_evaluations_ = static_cast<double>(lambda_) / ((c1_ + cmu_) * n * 10.0);
   }
   best_fitness_ = std::numeric_limits<double>::infinity();
   best_x_ = mean_;
@@ -75,18 +89,17 @@ Result Cmaes::tell(const Eigen::MatrixXd& x, const Eigen::VectorXd& fitness) {
   std::stable_sort(order.begin(), order.end(),
                    [&](Eigen::Index a, Eigen::Index b) { return fitness(a) < fitness(b); });
 
-  // Selected steps y_i = (x_i:λ − m) / σ.
-  Eigen::MatrixXd y(n, mu_);
-  for (int i = 0; i < mu_; ++i) y.col(i) = (x.col(order[static_cast<std::size_t>(i)]) - mean_) / sigma_;
-  const Eigen::VectorXd y_w = y * weights_;
+  // Steps y_i = (x_i:λ − m) / σ of all λ, best first; the mean moves along the μ best.
+  Eigen::MatrixXd y(n, lambda_);
+  for (int i = 0; i < lambda_; ++i) y.col(i) = (x.col(order[static_cast<std::size_t>(i)]) - mean_) / sigma_;
+  const Eigen::VectorXd y_w = y.leftCols(mu_) * weights_.head(mu_);
 
-  // C^{-1/2} y_w = B D⁻¹ Bᵀ y_w (from the last decomposition, as in the lazy-update scheme).
-  Eigen::VectorXd c_inv_sqrt_yw;
-  if (options_.separable) {
-    c_inv_sqrt_yw = y_w.cwiseQuotient(d_);
-  } else {
-    c_inv_sqrt_yw = b_ * (b_.transpose() * y_w).cwiseQuotient(d_);
-  }
+  // C^{-1/2} v = B D⁻¹ Bᵀ v (from the last decomposition, as in the lazy-update scheme).
+  const auto c_inv_sqrt = [&](const Eigen::MatrixXd& v) -> Eigen::MatrixXd {
+    if (options_.separable) return d_.cwiseInverse().asDiagonal() * v;
+    return b_ * (d_.cwiseInverse().asDiagonal() * (b_.transpose() * v));
+  };
+  const Eigen::VectorXd c_inv_sqrt_yw = c_inv_sqrt(y_w);
   const Eigen::VectorXd ps = (1.0 - cs_) * ps_ + std::sqrt(cs_ * (2.0 - cs_) * mueff_) * c_inv_sqrt_yw;
   const double gen = static_cast<double>(generation_ + 1);
   const double ps_norm = ps.norm();
@@ -94,20 +107,33 @@ Result Cmaes::tell(const Eigen::MatrixXd& x, const Eigen::VectorXd& fitness) {
                     1.4 + 2.0 / (static_cast<double>(n) + 1.0);
   const Eigen::VectorXd pc = (1.0 - cc_) * pc_ + (hsig ? std::sqrt(cc_ * (2.0 - cc_) * mueff_) : 0.0) * y_w;
   const double delta_h = hsig ? 0.0 : cc_ * (2.0 - cc_);
-  const double decay = 1.0 - c1_ - cmu_ + c1_ * delta_h;  // Σ w = 1
+  // Eq. 47: C ← (1 + c1 δ(h_σ) − c1 − cμ Σ_j w_j) C + c1 p_c p_cᵀ + cμ Σ_i w°_i y_i y_iᵀ.
+  const double decay = 1.0 - c1_ - cmu_ * weights_.sum() + c1_ * delta_h;
+  // Eq. 46: w°_i = w_i for w_i ≥ 0, w_i N / ‖C^{-1/2} y_i‖² otherwise (a long bad step must not
+  // shrink C more than a short one).
+  Eigen::VectorXd w_circ = weights_;
+  if (weights_.tail(lambda_ - mu_).minCoeff() < 0.0) {
+    const Eigen::MatrixXd z = c_inv_sqrt(y.rightCols(lambda_ - mu_));
+    for (int i = mu_; i < lambda_; ++i)
+      if (weights_(i) < 0.0) {
+        const double len2 = z.col(i - mu_).squaredNorm();
+        if (!(len2 > 0.0)) return Result::failure("CMA-ES tell: a candidate equals the mean");
+        w_circ(i) = weights_(i) * static_cast<double>(n) / len2;
+      }
+  }
 
   const double sigma = sigma_ * std::exp(cs_ / damps_ * (ps_norm / chi_n_ - 1.0));
   if (!std::isfinite(sigma) || !(sigma > 0.0) || !pc.allFinite() || !ps.allFinite())
     return Result::failure("CMA-ES tell: degenerate state (step size or paths not finite)");
 
   if (options_.separable) {
-    Eigen::VectorXd c = decay * c_diag_ + c1_ * pc.cwiseAbs2() + cmu_ * (y.cwiseAbs2() * weights_);
+    Eigen::VectorXd c = decay * c_diag_ + c1_ * pc.cwiseAbs2() + cmu_ * (y.cwiseAbs2() * w_circ);
     if (!c.allFinite() || (c.array() <= 0.0).any()) return Result::failure("CMA-ES tell: covariance degenerate");
     c_diag_ = std::move(c);
   } else {
     Eigen::MatrixXd c = decay * c_;
     c.noalias() += c1_ * pc * pc.transpose();
-    c.noalias() += cmu_ * (y * weights_.asDiagonal() * y.transpose());
+    c.noalias() += cmu_ * (y * w_circ.asDiagonal() * y.transpose());
     if (!c.allFinite()) return Result::failure("CMA-ES tell: covariance not finite");
     c_ = std::move(c);
   }
@@ -122,7 +148,8 @@ Result Cmaes::tell(const Eigen::MatrixXd& x, const Eigen::VectorXd& fitness) {
   }
   if (options_.separable) {
     d_ = c_diag_.cwiseSqrt();
-  } else if (generation_ - last_decomposition_ >= decomposition_gap_) {
+  } else if (static_cast<double>((generation_ - last_decomposition_) * static_cast<std::uint64_t>(lambda_)) >
+             lazy_gap_evaluations_) {
     decompose();
   }
   return Result::success();
@@ -138,6 +165,11 @@ void Cmaes::decompose() {
     d_ = ev.cwiseSqrt();
   }
   last_decomposition_ = generation_;
+}
+
+Eigen::MatrixXd Cmaes::covariance() const {
+  if (options_.separable) return c_diag_.asDiagonal();
+  return c_;
 }
 
 double Cmaes::condition() const {

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <string>
 #include <functional>
 #include <vector>
 
@@ -96,6 +97,90 @@ TEST(Cmaes, SeparableOnSeparableFunctions) {
   const long e = median_evals(test::ellipsoid, 0.5, true, 5, &fail);
   EXPECT_EQ(fail, 0);
   EXPECT_LE(e, 1.5 * 2515);
+}
+
+// One generation of the reference trace (tests/learner/cmaes_reference_trace.py, python3-cmaes).
+struct TraceGeneration {
+  std::vector<double> x;     // n × λ candidates, column-major
+  std::vector<double> f;     // their fitness
+  std::vector<double> mean;  // state after tell()
+  double sigma;
+  std::vector<double> c;     // n × n
+};
+struct TraceCase {
+  int n, lambda, mu, generations;
+  std::vector<double> mean0;
+  double sigma0;
+  std::vector<double> weights;
+  double mueff, c1, cmu, cc, cs, damps;
+  std::vector<TraceGeneration> gens;
+};
+const std::vector<TraceCase>& reference_trace() {
+  static const std::vector<TraceCase> trace = {
+#include "cmaes_reference_trace.inc"
+  };
+  return trace;
+}
+
+double max_rel_diff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).cwiseAbs().maxCoeff() / std::max(1e-300, b.cwiseAbs().maxCoeff());
+}
+
+// Hansen's 2016 defaults (Table 1, negative weights) and updates (eqs. 41–47), generation by
+// generation against python3-cmaes told the same candidates: constants to 1e-15, mean, σ and C to
+// 1e-12 (relative to their largest entry) after every generation.
+TEST(Cmaes, MatchesPython3CmaesGenerationByGeneration) {
+  ASSERT_EQ(reference_trace().size(), 3u);
+  for (const TraceCase& tc : reference_trace()) {
+    SCOPED_TRACE("n = " + std::to_string(tc.n) + ", lambda = " + std::to_string(tc.lambda));
+    const Eigen::Map<const Eigen::VectorXd> mean0(tc.mean0.data(), tc.n);
+    CmaesOptions o;
+    o.sigma0 = tc.sigma0;
+    o.lambda = tc.lambda;
+    Cmaes es(mean0, o);
+    ASSERT_EQ(es.lambda(), tc.lambda);
+    ASSERT_EQ(es.mu(), tc.mu);
+    const Eigen::Map<const Eigen::VectorXd> w(tc.weights.data(), tc.lambda);
+    EXPECT_LT((es.weights() - w).cwiseAbs().maxCoeff(), 1e-15);
+    EXPECT_NEAR(es.mueff(), tc.mueff, 1e-15 * tc.mueff);
+    EXPECT_NEAR(es.c1(), tc.c1, 1e-15 * tc.c1);
+    EXPECT_NEAR(es.cmu(), tc.cmu, 1e-15 * tc.cmu);
+    EXPECT_NEAR(es.cc(), tc.cc, 1e-15 * tc.cc);
+    EXPECT_NEAR(es.cs(), tc.cs, 1e-15 * tc.cs);
+    EXPECT_NEAR(es.damps(), tc.damps, 1e-15 * tc.damps);
+    ASSERT_EQ(tc.gens.size(), static_cast<std::size_t>(tc.generations));
+    for (std::size_t g = 0; g < tc.gens.size(); ++g) {
+      SCOPED_TRACE("generation " + std::to_string(g));
+      const TraceGeneration& tg = tc.gens[g];
+      const Eigen::Map<const Eigen::MatrixXd> x(tg.x.data(), tc.n, tc.lambda);
+      const Eigen::Map<const Eigen::VectorXd> f(tg.f.data(), tc.lambda);
+      const Result r = es.tell(x, f);
+      ASSERT_TRUE(r.ok) << r.error;
+      const Eigen::Map<const Eigen::VectorXd> mean(tg.mean.data(), tc.n);
+      const Eigen::Map<const Eigen::MatrixXd> c(tg.c.data(), tc.n, tc.n);
+      EXPECT_LT(max_rel_diff(es.mean(), mean), 1e-12);
+      EXPECT_NEAR(es.sigma(), tg.sigma, 1e-12 * tg.sigma);
+      EXPECT_LT(max_rel_diff(es.covariance(), c), 1e-12);
+    }
+  }
+  // The first case runs at Hansen's default λ = 4 + ⌊3 ln 4⌋ = 8.
+  CmaesOptions d;
+  d.sigma0 = 1.0;
+  EXPECT_EQ(Cmaes(Eigen::VectorXd::Zero(4), d).lambda(), reference_trace().front().lambda);
+}
+
+// Without the active update the λ − μ worst candidates get weight 0 and the rest is unchanged.
+TEST(Cmaes, PositiveOnlyWeightsWhenNotActive) {
+  CmaesOptions o;
+  o.sigma0 = 1.0;
+  o.lambda = 12;
+  Cmaes active(Eigen::VectorXd::Zero(30), o);
+  o.active = false;
+  Cmaes positive(Eigen::VectorXd::Zero(30), o);
+  EXPECT_LT(active.weights().tail(6).maxCoeff(), 0.0);
+  EXPECT_EQ(positive.weights().tail(6), Eigen::VectorXd::Zero(6));
+  EXPECT_EQ(positive.weights().head(6), active.weights().head(6));
+  EXPECT_NEAR(positive.weights().sum(), 1.0, 1e-15);
 }
 
 TEST(Cmaes, BadTellKeepsState) {

@@ -1,8 +1,17 @@
-// CMA-ES (Hansen, "The CMA Evolution Strategy: A Tutorial", 2016): (μ/μ_w, λ) with positive
-// recombination weights, rank-one and rank-μ covariance updates, cumulative step-size adaptation;
-// and separable CMA-ES (Ros & Hansen 2008: diagonal C, learning rates × (N+2)/3) for hundreds of
-// parameters. Minimises. The eigendecomposition of C is updated lazily, every
-// max(1, ⌊0.5 / ((c1 + cμ) N)⌋ generations (the gap pycma/purecma use), to keep it O(N²) amortised.
+// CMA-ES with the default settings of Hansen, "The CMA Evolution Strategy: A Tutorial" (2016,
+// arXiv:1604.00772), Table 1 and Appendix A: λ = 4 + ⌊3 ln N⌋, μ = ⌊λ/2⌋, weights
+// w'_i = ln((λ+1)/2) − ln i for all λ candidates — the μ positive ones normalised to sum 1, the
+// negative ones ("active" CMA) scaled by min(1 + c1/cμ, 1 + 2μ_eff⁻/(μ_eff + 2), (1 − c1 − cμ)/(N cμ))
+// and, in the rank-μ update, by N/‖C^{-1/2} y_i‖² — c_m = 1, c_σ = (μ_eff+2)/(N+μ_eff+5),
+// d_σ = 1 + 2 max(0, √((μ_eff−1)/(N+1)) − 1) + c_σ, c_c = (4+μ_eff/N)/(N+4+2μ_eff/N),
+// c1 = 2/((N+1.3)² + μ_eff), cμ = min(1 − c1, 2(μ_eff − 2 + 1/μ_eff)/((N+2)² + μ_eff)), h_σ with
+// the threshold (1.4 + 2/(N+1)) E‖N(0,I)‖. The eigendecomposition of C is lazy as in the tutorial's
+// purecmaes.m: redone once more than λ/((c1 + cμ) N 10) evaluations have passed since the last one
+// (keeps it O(N²) per candidate); the step-size path and the active weights use that last B, D.
+// Checked against Debian's python3-cmaes (CyberAgent's `cmaes`, which implements Table 1) in
+// tests/learner/test_cmaes.cpp. `active = false` is the older positive-weights-only default (the
+// tutorial's 2005–2011 versions). Separable CMA-ES (Ros & Hansen 2008: diagonal C, learning rates
+// × (N+2)/3, positive weights only) is for hundreds of parameters. Minimises.
 #pragma once
 
 #include <Eigen/Core>
@@ -15,8 +24,9 @@ namespace lsps::learner {
 
 struct CmaesOptions {
   double sigma0 = 0.0;     // initial step size: required, > 0
-  int lambda = 0;          // population size; 0 = 4 + ⌊3 ln N⌋
-  bool separable = false;  // sep-CMA-ES: diagonal covariance
+  int lambda = 0;          // population size; 0 = Hansen's default 4 + ⌊3 ln N⌋
+  bool separable = false;  // sep-CMA-ES: diagonal covariance (always positive weights only)
+  bool active = true;      // negative weights for the worst λ − μ (the 2016 default)
 };
 
 class Cmaes {
@@ -36,6 +46,16 @@ class Cmaes {
   double sigma() const { return sigma_; }
   int lambda() const { return lambda_; }
   int mu() const { return mu_; }
+  // Recombination weights w_1..w_λ (sorted best first), the learning rates and constants.
+  const Eigen::VectorXd& weights() const { return weights_; }
+  double mueff() const { return mueff_; }
+  double c1() const { return c1_; }
+  double cmu() const { return cmu_; }
+  double cc() const { return cc_; }
+  double cs() const { return cs_; }
+  double damps() const { return damps_; }
+  // The covariance C (full; the diagonal as a matrix when separable), as of the last tell.
+  Eigen::MatrixXd covariance() const;
   int dimension() const { return static_cast<int>(mean_.size()); }
   std::uint64_t generation() const { return generation_; }
   std::uint64_t evaluations() const { return generation_ * static_cast<std::uint64_t>(lambda_); }
@@ -53,14 +73,15 @@ class Cmaes {
   Eigen::VectorXd mean_;
   double sigma_;
   int lambda_, mu_;
-  Eigen::VectorXd weights_;  // μ positive weights, sum 1
+  Eigen::VectorXd weights_;  // λ weights: μ positive (sum 1), then ≤ 0 (zero unless active)
   double mueff_, cc_, cs_, c1_, cmu_, damps_, chi_n_;
   Eigen::VectorXd pc_, ps_;
   Eigen::MatrixXd c_;        // full C (empty when separable)
   Eigen::VectorXd c_diag_;   // diagonal C (separable)
   Eigen::MatrixXd b_;        // eigenvectors of C (full)
   Eigen::VectorXd d_;        // sqrt of the eigenvalues of C (or of the diagonal)
-  std::uint64_t generation_ = 0, last_decomposition_ = 0, decomposition_gap_ = 1;
+  std::uint64_t generation_ = 0, last_decomposition_ = 0;
+  double lazy_gap_evaluations_ = 0.0;  // λ / ((c1 + cμ) N 10)
   double best_fitness_;
   Eigen::VectorXd best_x_;
 };
