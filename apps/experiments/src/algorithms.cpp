@@ -11,8 +11,10 @@ std::string to_string(Algorithm a) {
     case Algorithm::kPeppcerIsotropic: return "PePPcEr (isotropic)";
     case Algorithm::kPeppcerDiagonal: return "PePPcEr (diagonal)";
     case Algorithm::kPowerStatic: return "PoWER (static sigma)";
-    case Algorithm::kPowerAdaptive: return "PoWER (adaptive diagonal)";
-    case Algorithm::kCmaes: return "CMA-ES";
+    case Algorithm::kPowerAdaptive: return "PoWER (adaptive per parameter)";
+    case Algorithm::kPowerAdaptiveJoint: return "PoWER (adaptive per joint)";
+    case Algorithm::kCmaes: return "CMA-ES (Hansen default lambda)";
+    case Algorithm::kCmaesLambda: return "CMA-ES (lambda = cmaes_lambda)";
     case Algorithm::kSepCmaes: return "sep-CMA-ES";
   }
   return "?";
@@ -24,7 +26,9 @@ std::string short_name(Algorithm a) {
     case Algorithm::kPeppcerDiagonal: return "peppcer_diag";
     case Algorithm::kPowerStatic: return "power_static";
     case Algorithm::kPowerAdaptive: return "power_adaptive";
+    case Algorithm::kPowerAdaptiveJoint: return "power_adaptive_joint";
     case Algorithm::kCmaes: return "cmaes";
+    case Algorithm::kCmaesLambda: return "cmaes_lambda";
     case Algorithm::kSepCmaes: return "sep_cmaes";
   }
   return "?";
@@ -32,7 +36,8 @@ std::string short_name(Algorithm a) {
 
 bool parse_algorithm(const std::string& s, Algorithm& out) {
   for (Algorithm a : {Algorithm::kPeppcerIsotropic, Algorithm::kPeppcerDiagonal, Algorithm::kPowerStatic,
-                      Algorithm::kPowerAdaptive, Algorithm::kCmaes, Algorithm::kSepCmaes})
+                      Algorithm::kPowerAdaptive, Algorithm::kPowerAdaptiveJoint, Algorithm::kCmaes,
+                      Algorithm::kCmaesLambda, Algorithm::kSepCmaes})
     if (s == short_name(a)) {
       out = a;
       return true;
@@ -60,19 +65,30 @@ std::unique_ptr<learner::Learner> make_learner(Algorithm a, const AlgorithmSetti
       return std::make_unique<learner::Peppcer>(
           features, learner::random_initial_policy(mean0, s.latent, var0, s.w_scale, seed), o);
     }
-    case Algorithm::kPowerStatic:
     case Algorithm::kPowerAdaptive: {
+      learner::PowerParameterVarianceOptions o;
+      o.weighting = s.weighting;
+      o.weighting.importance_best_k = s.power_best_k;
+      o.variance_floor = s.variance_floor;
+      o.variance_ceiling = s.variance_ceiling;
+      o.rollouts_per_update = s.rollouts;
+      return std::make_unique<learner::PowerParameterVariance>(
+          features, mean0, Eigen::MatrixXd::Constant(joints, features.rows(), var0), o);
+    }
+    case Algorithm::kPowerStatic:
+    case Algorithm::kPowerAdaptiveJoint: {
       learner::PowerOptions o;
       o.common = common;
-      o.adaptive_variance = a == Algorithm::kPowerAdaptive;
+      o.adaptive_variance = a == Algorithm::kPowerAdaptiveJoint;
       const double sigma = a == Algorithm::kPowerStatic ? s.power_static_sigma : s.initial_sigma;
       return std::make_unique<learner::Power>(features, mean0, Eigen::VectorXd::Constant(joints, sigma * sigma), o);
     }
     case Algorithm::kCmaes:
+    case Algorithm::kCmaesLambda:
     case Algorithm::kSepCmaes: {
       learner::CmaesOptions o;
       o.sigma0 = s.cmaes_sigma0;
-      o.lambda = s.rollouts;
+      o.lambda = a == Algorithm::kCmaes ? 0 : s.cmaes_lambda;
       o.separable = a == Algorithm::kSepCmaes;
       return std::make_unique<learner::CmaesLearner>(mean0, o);
     }

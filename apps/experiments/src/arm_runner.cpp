@@ -12,30 +12,38 @@ double tracking_cost(const sim::CircleTracking& task, const Eigen::MatrixXd& fea
 }
 
 std::vector<double> run_arm_learning(learner::Learner& learner, const sim::CircleTracking& task,
-                                     const Eigen::MatrixXd& features, rt::Rng& rng, int iterations) {
+                                     const Eigen::MatrixXd& features, rt::Rng& rng, int iterations,
+                                     int rollouts_per_iteration) {
   std::vector<double> curve;
   curve.reserve(static_cast<std::size_t>(iterations) + 1);
   curve.push_back(tracking_cost(task, features, learner.mean_theta()));
-  const int rollouts = learner.rollouts_per_update();
-  learner::RolloutBatch batch(static_cast<std::size_t>(rollouts));
+  const long batch_size = learner.rollouts_per_update();
+  const long budget = rollouts_per_iteration > 0 ? rollouts_per_iteration : batch_size;
+  learner::RolloutBatch batch(static_cast<std::size_t>(batch_size));
   learner::EpisodeParams episode;
   Eigen::VectorXd distances(task.steps());
-  for (int it = 0; it < iterations; ++it) {
-    for (learner::Rollout& r : batch) {
-      if (learner::Result p = learner.propose(rng, episode); !p)
-        throw std::runtime_error(learner.name() + " propose: " + p.error);
-      r.theta = episode.theta;
-      r.latent_z = episode.latent_z;
-      r.noise_e = episode.noise_e;
-      r.episode_id = episode.episode_id;
-      r.policy_version = episode.policy_version;
-      const Eigen::MatrixXd angles = r.theta * features;  // a_t = Θ φ_t
-      task.distances(angles, distances);
-      r.rewards = distances.unaryExpr(&sim::CircleTracking::reward);
-      r.terminal_reward = 0.0;
+  long used = 0;  // rollouts spent so far
+  int updates = 0;
+  for (int it = 1; it <= iterations; ++it) {
+    while (used + batch_size <= it * budget) {
+      for (learner::Rollout& r : batch) {
+        if (learner::Result p = learner.propose(rng, episode); !p)
+          throw std::runtime_error(learner.name() + " propose: " + p.error);
+        r.theta = episode.theta;
+        r.latent_z = episode.latent_z;
+        r.noise_e = episode.noise_e;
+        r.episode_id = episode.episode_id;
+        r.policy_version = episode.policy_version;
+        const Eigen::MatrixXd angles = r.theta * features;  // a_t = Θ φ_t
+        task.distances(angles, distances);
+        r.rewards = distances.unaryExpr(&sim::CircleTracking::reward);
+        r.terminal_reward = 0.0;
+      }
+      if (learner::Result u = learner.update(batch); !u)
+        throw std::runtime_error(learner.name() + " update " + std::to_string(updates) + ": " + u.error);
+      used += batch_size;
+      ++updates;
     }
-    if (learner::Result u = learner.update(batch); !u)
-      throw std::runtime_error(learner.name() + " update " + std::to_string(it) + ": " + u.error);
     curve.push_back(tracking_cost(task, features, learner.mean_theta()));
   }
   return curve;

@@ -19,6 +19,8 @@ ArmConfig default_fig3_config() {
   s.power_static_sigma = 0.1;
   s.w_scale = 0.1;             // W_ij ~ N(0, 0.1²): latent exploration of the same order as E's
   s.cmaes_sigma0 = 0.1;
+  s.cmaes_lambda = 30;         // cmaes_lambda: the paper's 30 rollouts per iteration (cmaes: Hansen's λ)
+  s.power_best_k = 0;          // power_adaptive: importance sampling off (see docs/results)
   s.variance_floor = 1e-4;     // σ_j >= 0.01 rad: without it the adaptive variances collapse
   s.variance_ceiling = 1.0;
   s.weighting.mode = learner::WeightMode::kRewardToGo;

@@ -60,7 +60,7 @@ std::vector<double> one_run(const ArmConfig& c, Algorithm a, const AlgorithmSett
   // The same episode-noise stream seed and W seed per seed index for every algorithm.
   auto learner = make_learner(a, s, features, c.links, 0x9e3779b97f4a7c15ULL ^ seed);
   rt::Rng rng(seed);
-  return run_arm_learning(*learner, task, features, rng, c.iterations);
+  return run_arm_learning(*learner, task, features, rng, c.iterations, s.rollouts);
 }
 
 }  // namespace
@@ -121,49 +121,90 @@ Fig3Result run_fig3(const ArmConfig& c, const std::vector<Algorithm>& algorithms
   return res;
 }
 
-Fig4Result run_fig4(const ArmConfig& c, Algorithm variant, int max_latent, int window, const std::string& out_dir) {
+namespace {
+double window_mean(const std::vector<double>& curve, int iterations, int window) {
+  double sum = 0.0;
+  for (int i = iterations - window; i <= iterations; ++i) sum += curve[static_cast<std::size_t>(i)];
+  return sum / (window + 1);
+}
+
+void mean_std(const std::vector<double>& v, double& m, double& sd) {
+  m = 0.0;
+  double sq = 0.0;
+  for (double x : v) m += x;
+  m /= static_cast<double>(v.size());
+  for (double x : v) sq += (x - m) * (x - m);
+  sd = v.size() > 1 ? std::sqrt(sq / static_cast<double>(v.size() - 1)) : 0.0;  // sample std over seeds
+}
+}  // namespace
+
+Fig4Result run_fig4(const ArmConfig& c, Algorithm variant, int max_latent, int window, const std::string& out_dir,
+                    const std::vector<Algorithm>& baselines) {
   if (c.seeds < 1 || c.iterations < window || max_latent < 1)
     throw std::invalid_argument("fig4: need seeds >= 1, iterations >= window, max_latent >= 1");
   std::filesystem::create_directories(out_dir);
   const Eigen::MatrixXd features = make_features(c);
   const auto start = Clock::now();
-  std::vector<std::vector<double>> averaged(static_cast<std::size_t>(max_latent),
-                                            std::vector<double>(static_cast<std::size_t>(c.seeds)));
-  const int jobs = max_latent * c.seeds;
+  const std::size_t rows = static_cast<std::size_t>(max_latent) + baselines.size();
+  std::vector<std::vector<double>> averaged(rows, std::vector<double>(static_cast<std::size_t>(c.seeds)));
+  const int jobs = static_cast<int>(rows) * c.seeds;
   parallel_for(jobs, c.threads, [&](int job) {
-    const int n = 1 + job / c.seeds, seed = job % c.seeds;
+    const int row = job / c.seeds, seed = job % c.seeds;
     AlgorithmSettings s = c.algorithm;
-    s.latent = n;
-    const std::vector<double> curve = one_run(c, variant, s, features, seed);
-    double sum = 0.0;
-    for (int i = c.iterations - window; i <= c.iterations; ++i) sum += curve[static_cast<std::size_t>(i)];
-    averaged[static_cast<std::size_t>(n - 1)][static_cast<std::size_t>(seed)] = sum / (window + 1);
+    Algorithm a = variant;
+    if (row < max_latent) {
+      s.latent = row + 1;
+    } else {
+      a = baselines[static_cast<std::size_t>(row - max_latent)];
+    }
+    const std::vector<double> curve = one_run(c, a, s, features, seed);
+    averaged[static_cast<std::size_t>(row)][static_cast<std::size_t>(seed)] = window_mean(curve, c.iterations, window);
   });
   Fig4Result res;
   res.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   std::ofstream f(out_dir + "/fig4.csv");
   f << "latent_dims,mean_sum_distance_m,std_sum_distance_m\n";
   for (int n = 1; n <= max_latent; ++n) {
-    const auto& v = averaged[static_cast<std::size_t>(n - 1)];
-    double m = 0.0, sq = 0.0;
-    for (double x : v) m += x;
-    m /= static_cast<double>(v.size());
-    for (double x : v) sq += (x - m) * (x - m);
-    const double sd = v.size() > 1 ? std::sqrt(sq / static_cast<double>(v.size() - 1)) : 0.0;
+    double m = 0.0, sd = 0.0;
+    mean_std(averaged[static_cast<std::size_t>(n - 1)], m, sd);
     res.points.push_back({n, m, sd});
     char buf[96];
     std::snprintf(buf, sizeof buf, "%d,%.4f,%.4f\n", n, m, sd);
     f << buf;
   }
   f.close();
-  const std::string script = "set terminal pngcairo size 800,500 font ',11'\nset output '" + out_dir +
+  std::string extra;
+  if (!baselines.empty()) {
+    std::ofstream b(out_dir + "/fig4_baselines.csv");
+    b << "algorithm,mean_sum_distance_m,std_sum_distance_m\n";
+    const char* colours[] = {"#1f77b4", "#17becf", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
+    for (std::size_t i = 0; i < baselines.size(); ++i) {
+      Fig4Baseline fb;
+      fb.name = to_string(baselines[i]);
+      fb.short_name = short_name(baselines[i]);
+      mean_std(averaged[static_cast<std::size_t>(max_latent) + i], fb.mean, fb.stddev);
+      char buf[512];
+      std::snprintf(buf, sizeof buf, "%s,%.4f,%.4f\n", fb.short_name.c_str(), fb.mean, fb.stddev);
+      b << buf;
+      const std::string col = colours[i % 6];
+      std::snprintf(buf, sizeof buf,
+                    ", %.6f with lines lw 2 dt 2 lc rgb '%s' title '%s (%.3f +- %.3f)', "
+                    "%.6f with lines lw 1 dt 3 lc rgb '%s' notitle, %.6f with lines lw 1 dt 3 lc rgb '%s' notitle",
+                    fb.mean, col.c_str(), fb.name.c_str(), fb.mean, fb.stddev, fb.mean - fb.stddev, col.c_str(),
+                    fb.mean + fb.stddev, col.c_str());
+      extra += buf;
+      res.baselines.push_back(fb);
+    }
+  }
+  const std::string script = "set terminal pngcairo size 900,560 font ',11'\nset output '" + out_dir +
                              "/fig4.png'\nset datafile separator ','\nset grid\nset xrange [0.5:" +
-                             std::to_string(max_latent) + ".5]\nset xtics 1\n"
+                             std::to_string(max_latent) + ".5]\nset xtics 1\nset key top left\n"
                              "set xlabel 'latent dimensions n'\nset ylabel 'sum of distances [m], iterations " +
                              std::to_string(c.iterations - window) + "-" + std::to_string(c.iterations) +
                              "'\nset title 'Fig. 4: " + std::to_string(c.links) + "-link arm, " + to_string(variant) +
                              ", mean +- std over " + std::to_string(c.seeds) + " seeds'\n"
-                             "plot '" + out_dir + "/fig4.csv' skip 1 using 1:2:3 with yerrorlines lw 2 pt 7 notitle\n";
+                             "plot '" + out_dir + "/fig4.csv' skip 1 using 1:2:3 with yerrorlines lw 2 pt 7 lc rgb '#d62728' title '" +
+                             to_string(variant) + "'" + extra + "\n";
   if (!run_gnuplot(out_dir + "/fig4.gp", script)) std::fprintf(stderr, "warning: gnuplot failed for fig4\n");
   return res;
 }

@@ -26,7 +26,10 @@ void add_common(CLI::App& app, ArmConfig& c, std::string& out, std::string& weig
   app.add_option("--links", c.links, "arm links d")->check(CLI::PositiveNumber);
   app.add_option("--features", c.features, "time-dependent Gaussians P")->check(CLI::PositiveNumber);
   app.add_option("--feature-width", c.feature_width, "Gaussian width in phase units (0: centre spacing)");
-  app.add_option("--rollouts", s.rollouts, "rollouts per update (CMA-ES lambda)")->check(CLI::PositiveNumber);
+  app.add_option("--rollouts", s.rollouts, "rollouts per iteration (the budget of every algorithm)")->check(CLI::PositiveNumber);
+  app.add_option("--cmaes-lambda", s.cmaes_lambda, "lambda of cmaes_lambda and sep_cmaes (cmaes: Hansen's default)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--power-best-k", s.power_best_k, "power_adaptive: importance sampling, best k rollouts (0 = off)");
   app.add_option("--latent", s.latent, "PePPcEr latent dimensions n")->check(CLI::PositiveNumber);
   app.add_option("--sigma", s.initial_sigma, "initial exploration sigma of E (PePPcEr, adaptive PoWER)");
   app.add_option("--power-sigma", s.power_static_sigma, "sigma of static PoWER");
@@ -59,19 +62,24 @@ int main(int argc, char** argv) {
 
   ArmConfig c3 = default_fig3_config();
   std::string out3, weighting3 = "rtg", transform3 = "exp";
-  std::vector<std::string> algs3 = {"peppcer_iso", "peppcer_diag", "power_static", "power_adaptive", "cmaes"};
+  std::vector<std::string> algs3 = {"peppcer_iso",          "peppcer_diag", "power_static", "power_adaptive",
+                                    "power_adaptive_joint", "cmaes",        "cmaes_lambda"};
+  const std::string all_names =
+      "peppcer_iso peppcer_diag power_static power_adaptive power_adaptive_joint cmaes cmaes_lambda sep_cmaes";
   CLI::App* fig3 = app.add_subcommand("fig3", "PePPcEr vs PoWER vs CMA-ES, 20-link arm");
   add_common(*fig3, c3, out3, weighting3, transform3);
-  fig3->add_option("--algorithms", algs3, "peppcer_iso peppcer_diag power_static power_adaptive cmaes sep_cmaes");
+  fig3->add_option("--algorithms", algs3, all_names);
 
   ArmConfig c4 = default_fig4_config();
   std::string out4, weighting4 = "rtg", transform4 = "exp", variant4 = "peppcer_diag";
   int max_latent = 12, window = 50;
+  std::vector<std::string> baselines4;
   CLI::App* fig4 = app.add_subcommand("fig4", "PePPcEr over latent dimensions n, 12-link arm");
   add_common(*fig4, c4, out4, weighting4, transform4);
   fig4->add_option("--variant", variant4, "peppcer_diag or peppcer_iso");
   fig4->add_option("--max-latent", max_latent, "n = 1..max")->check(CLI::PositiveNumber);
   fig4->add_option("--window", window, "average the metric over the last window iterations");
+  fig4->add_option("--baselines", baselines4, "algorithms drawn as reference lines (same window): " + all_names);
 
   CLI11_PARSE(app, argc, argv);
   try {
@@ -96,8 +104,16 @@ int main(int argc, char** argv) {
       apply_strings(c4, weighting4, transform4);
       Algorithm v;
       if (!parse_algorithm(variant4, v)) throw std::invalid_argument("unknown variant " + variant4);
-      const Fig4Result r = run_fig4(c4, v, max_latent, window, out4);
+      std::vector<Algorithm> base;
+      for (const std::string& s : baselines4) {
+        Algorithm a;
+        if (!parse_algorithm(s, a)) throw std::invalid_argument("unknown algorithm " + s);
+        base.push_back(a);
+      }
+      const Fig4Result r = run_fig4(c4, v, max_latent, window, out4, base);
       for (const Fig4Point& p : r.points) std::printf("n = %2d: %7.3f +- %6.3f\n", p.latent, p.mean, p.stddev);
+      for (const Fig4Baseline& b : r.baselines)
+        std::printf("%-32s %7.3f +- %6.3f\n", b.name.c_str(), b.mean, b.stddev);
       std::printf("wall time %.1f s on %d threads; output in %s\n", r.wall_s, c4.threads, out4.c_str());
     }
   } catch (const std::exception& e) {

@@ -12,7 +12,19 @@
 
 namespace lsps::apps::experiments {
 
-enum class Algorithm { kPeppcerIsotropic, kPeppcerDiagonal, kPowerStatic, kPowerAdaptive, kCmaes, kSepCmaes };
+// kPowerAdaptive is Kober & Peters' adaptive PoWER (a variance per parameter); kPowerAdaptiveJoint
+// the per-joint action-space variant (PePPcEr diagonal with W = 0). kCmaes is CMA-ES with all of
+// Hansen's defaults including λ = 4 + ⌊3 ln N⌋; kCmaesLambda uses λ = cmaes_lambda instead.
+enum class Algorithm {
+  kPeppcerIsotropic,
+  kPeppcerDiagonal,
+  kPowerStatic,
+  kPowerAdaptive,
+  kPowerAdaptiveJoint,
+  kCmaes,
+  kCmaesLambda,
+  kSepCmaes
+};
 
 std::string to_string(Algorithm a);       // display name
 std::string short_name(Algorithm a);      // CSV column name
@@ -24,11 +36,13 @@ struct AlgorithmSettings {
   double power_static_sigma = 0.3;   // σ of static PoWER
   double w_scale = 0.3;              // W_ij ~ N(0, w_scale²) at start (PePPcEr)
   double cmaes_sigma0 = 0.3;         // CMA-ES σ₀ on vec(Θ)
+  int cmaes_lambda = 30;             // λ of kCmaesLambda and sep-CMA-ES (kCmaes: Hansen's default)
+  int power_best_k = 0;              // importance sampling of adaptive PoWER (per parameter): best k
   double variance_floor = 1e-8;
   double variance_ceiling = 1.0;
   learner::ResidualMean residual_mean = learner::ResidualMean::kUpdated;  // W/σ² steps about M_new or M_old
   learner::WeightingOptions weighting{};  // shared by PePPcEr and PoWER
-  int rollouts = 30;                 // per update; also CMA-ES λ
+  int rollouts = 30;                 // per iteration: the budget every algorithm gets
 };
 
 // A learner for `joints` × `features` parameters starting at M = 0; `seed` seeds W's initialisation.

@@ -41,15 +41,21 @@ struct Fig4Point {
   int latent = 0;
   double mean = 0.0, stddev = 0.0;  // over seeds of the metric averaged over the last `window` iterations
 };
+struct Fig4Baseline {
+  std::string name, short_name;
+  double mean = 0.0, stddev = 0.0;  // the same window metric as Fig4Point
+};
 struct Fig4Result {
   std::vector<Fig4Point> points;
+  std::vector<Fig4Baseline> baselines;
   double wall_s = 0.0;
 };
 
 // Fig. 4: PePPcEr (noise model from `noise`) for n = 1..max_latent, metric averaged over
-// iterations [iterations − window, iterations].
+// iterations [iterations − window, iterations]; each of `baselines` (no latent n) with the same
+// metric, written to fig4_baselines.csv and drawn as a horizontal line with its ± std band.
 Fig4Result run_fig4(const ArmConfig& config, Algorithm peppcer_variant, int max_latent, int window,
-                    const std::string& out_dir);
+                    const std::string& out_dir, const std::vector<Algorithm>& baselines = {});
 
 // Runs fn(job) for job = 0..jobs−1 on `threads` std::threads (work queue); results are per job, so
 // the outcome does not depend on scheduling.
