@@ -14,7 +14,7 @@ std::string to_string(Algorithm a) {
     case Algorithm::kPowerAdaptive: return "PoWER (adaptive per parameter)";
     case Algorithm::kPowerAdaptiveJoint: return "PoWER (adaptive per joint)";
     case Algorithm::kCmaes: return "CMA-ES (Hansen default lambda)";
-    case Algorithm::kCmaesLambda: return "CMA-ES (lambda = cmaes_lambda)";
+    case Algorithm::kCmaesLambda: return "CMA-ES (lambda set by --cmaes-lambda)";
     case Algorithm::kSepCmaes: return "sep-CMA-ES";
   }
   return "?";

@@ -105,10 +105,10 @@ Fig3Result run_fig3(const ArmConfig& c, const std::vector<Algorithm>& algorithms
                        "set title 'Fig. 3: " + std::to_string(c.links) + "-link arm, " + std::to_string(c.algorithm.rollouts) +
                        " rollouts/iteration, mean +- std over " + std::to_string(c.seeds) + " seeds'\n"
                        "set key top right\nset style fill transparent solid 0.2 noborder\nplot ";
-  const char* colours[] = {"#d62728", "#ff7f0e", "#1f77b4", "#17becf", "#2ca02c", "#9467bd"};
+  const char* colours[] = {"#d62728", "#ff7f0e", "#1f77b4", "#17becf", "#2ca02c", "#9467bd", "#8c564b", "#e377c2"};
   for (std::size_t a = 0; a < algorithms.size(); ++a) {
     const int m = static_cast<int>(2 + 2 * a), s = m + 1;
-    const std::string col = colours[a % 6];
+    const std::string col = colours[a % 8];
     char buf[512];
     std::snprintf(buf, sizeof buf,
                   "'%s/fig3_curves.csv' skip 1 using 1:(column(%d)-column(%d)>1e-3?column(%d)-column(%d):1e-3):(column(%d)+column(%d)) "
