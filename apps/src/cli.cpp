@@ -23,7 +23,7 @@ struct SettingsArgs {
     app.add_option("--set", sets, "override a setting: section.key=value (repeatable)");
     app.add_option("--task", task, "arm-ik | nao-stand");
     app.add_option("--backend", backend, "sim | can");
-    app.add_option("--algorithm", algorithm, "peppcer | peppcer-diag | power | power-adaptive | cmaes");
+    app.add_option("--algorithm", algorithm, "peppcer | peppcer-diag | power | power-adaptive | power-adaptive-joint | cmaes");
     app.add_option("--latent", latent, "latent dimensions N");
     app.add_option("--rate", rate, "control rate [Hz]");
     app.add_option("--clock", clock, "virtual | steady");

@@ -28,8 +28,9 @@ std::uint64_t w_seed(const Settings& s) { return static_cast<std::uint64_t>(s.ru
 
 }  // namespace
 
+// power-adaptive (a variance per parameter) is not: its D × P variances do not fit a policy file.
 bool is_reward_weighted(const std::string& a) {
-  return a == "peppcer" || a == "peppcer-diag" || a == "power" || a == "power-adaptive";
+  return a == "peppcer" || a == "peppcer-diag" || a == "power" || a == "power-adaptive-joint";
 }
 
 std::unique_ptr<learner::Learner> make_learner(const Settings& s, const TaskShape& shape,
@@ -47,10 +48,23 @@ std::unique_ptr<learner::Learner> make_learner(const Settings& s, const TaskShap
                                                s.policy.w_scale, w_seed(s));
     return std::make_unique<learner::Peppcer>(shape.features_pt, std::move(init), o);
   }
-  if (a == "power" || a == "power-adaptive") {
+  if (a == "power-adaptive") {
+    const learner::RewardWeightedOptions c = common_options(s);
+    learner::PowerParameterVarianceOptions o;
+    o.weighting = c.weighting;
+    o.variance_floor = c.variance_floor;
+    o.variance_ceiling = c.variance_ceiling;
+    o.rollouts_per_update = c.rollouts_per_update;
+    // From a policy file (per-joint variances): every parameter of joint j starts at σ_j².
+    const Eigen::MatrixXd var =
+        start ? Eigen::MatrixXd(start->variance.replicate(1, shape.features_pt.rows()))
+              : Eigen::MatrixXd::Constant(shape.joints, shape.features_pt.rows(), s.policy.initial_variance);
+    return std::make_unique<learner::PowerParameterVariance>(shape.features_pt, mean0, var, o);
+  }
+  if (a == "power" || a == "power-adaptive-joint") {
     learner::PowerOptions o;
     o.common = common_options(s);
-    o.adaptive_variance = a == "power-adaptive";
+    o.adaptive_variance = a == "power-adaptive-joint";
     const Eigen::VectorXd var =
         start ? start->variance : Eigen::VectorXd::Constant(shape.joints, s.policy.initial_variance);
     return std::make_unique<learner::Power>(shape.features_pt, mean0, var, o);
@@ -72,8 +86,13 @@ PolicyFile policy_snapshot(const learner::Learner& l, const Settings& s) {
   p.version = l.version();
   if (const auto* rw = dynamic_cast<const learner::RewardWeightedLearner*>(&l)) {
     p.policy = rw->policy();
-    if (s.run.algorithm == "power" || s.run.algorithm == "power-adaptive")
+    if (s.run.algorithm == "power" || s.run.algorithm == "power-adaptive-joint")
       p.policy.projection.resize(p.policy.mean.rows(), 0);
+  } else if (const auto* pp = dynamic_cast<const learner::PowerParameterVariance*>(&l)) {
+    // A summary: the policy file holds one variance per joint, the mean over that joint's parameters.
+    p.policy.mean = pp->mean_theta();
+    p.policy.projection.resize(p.policy.mean.rows(), 0);
+    p.policy.variance = pp->parameter_variance().rowwise().mean();
   } else {
     p.policy.mean = l.mean_theta();
     p.policy.projection.resize(p.policy.mean.rows(), 0);

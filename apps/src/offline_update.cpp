@@ -16,7 +16,7 @@ UpdateReport offline_update(const UpdateOptions& o) {
     throw CommandError(kExitUsage, e.what());
   }
   if (!is_reward_weighted(s.run.algorithm))
-    throw CommandError(kExitUsage, "lsps update runs one EM update (peppcer, peppcer-diag, power, power-adaptive); "
+    throw CommandError(kExitUsage, "lsps update runs one EM update (peppcer, peppcer-diag, power, power-adaptive-joint); "
                                    "the state of " + s.run.algorithm + " is more than a policy file");
   PolicyFile pf;
   TaskShape shape;

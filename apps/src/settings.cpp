@@ -25,7 +25,9 @@ struct Field {
 std::vector<Field> fields(Settings& s) {
   return {
       {"run", "task", &s.run.task, "arm-ik | nao-stand"},
-      {"run", "algorithm", &s.run.algorithm, "peppcer | peppcer-diag | power | power-adaptive | cmaes"},
+      {"run", "algorithm", &s.run.algorithm,
+       "peppcer | peppcer-diag | power | power-adaptive (Kober & Peters: a variance per parameter) | "
+       "power-adaptive-joint (a variance per joint) | cmaes"},
       {"run", "backend", &s.run.backend, "sim | can"},
       {"run", "iterations", &s.run.iterations, "policy updates"},
       {"run", "rollouts_per_iteration", &s.run.rollouts_per_iteration, "H (CMA-ES: lambda)"},
@@ -231,7 +233,7 @@ void apply_override(Settings& s, const std::string& assignment) {
 void validate(const Settings& s) {
   require_choice("run.task", s.run.task, "arm-ik", "nao-stand");
   require_choice("run.algorithm", s.run.algorithm, "peppcer", "peppcer-diag", "power",
-                 "power-adaptive", "cmaes");
+                 "power-adaptive", "power-adaptive-joint", "cmaes");
   require_choice("run.backend", s.run.backend, "sim", "can");
   require(s.run.iterations >= 1, "setting run.iterations must be >= 1");
   require(s.run.rollouts_per_iteration >= 2, "setting run.rollouts_per_iteration must be >= 2");

@@ -20,8 +20,8 @@ Cmaes::Cmaes(Eigen::VectorXd mean0, CmaesOptions options)
   lambda_ = options_.lambda > 0 ? options_.lambda : 4 + static_cast<int>(std::floor(3.0 * std::log(n)));
   if (lambda_ < 2) throw std::invalid_argument("CMA-ES: lambda must be >= 2");
   mu_ = lambda_ / 2;
-  // w'_i = ln((λ+1)/2) − ln i for all λ (tutorial eq. 49); μ_eff over the positive ones (eq. 52's
-  // μ_eff⁻ over the rest).
+  // w'_i = ln((λ+1)/2) − ln i for all λ (tutorial eq. 49); μ_eff over the positive ones, μ_eff⁻
+  // (for eq. 51) over the rest.
   Eigen::VectorXd w_prime(lambda_);
   for (int i = 0; i < lambda_; ++i)
     w_prime(i) = std::log((lambda_ + 1) / 2.0) - std::log(static_cast<double>(i + 1));

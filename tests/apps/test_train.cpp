@@ -143,7 +143,7 @@ TEST(Train, ArmIkLearnsThroughTheRtAndLearnerThreadsWithoutRtAllocations) {
 }
 
 TEST(Train, EveryAlgorithmRunsToTheEnd) {
-  for (const std::string a : {"peppcer", "peppcer-diag", "power", "power-adaptive", "cmaes"}) {
+  for (const std::string a : {"peppcer", "peppcer-diag", "power", "power-adaptive", "power-adaptive-joint", "cmaes"}) {
     SCOPED_TRACE(a);
     const fs::path dir = fresh_dir("algo_" + a);
     TrainOptions o;
@@ -277,7 +277,9 @@ TEST(Train, AnExistingRunIsNeverOverwrittenAndPlayRunsItsPolicy) {
 }
 
 TEST(Train, TheOfflineUpdateReproducesTheOnlineUpdateExactly) {
-  for (const std::string a : {"peppcer", "power-adaptive"}) {
+  // power-adaptive-joint is the variant this test covered as "power-adaptive" before issue 10;
+  // power-adaptive (a variance per parameter) keeps state a policy file does not hold (refused).
+  for (const std::string a : {"peppcer", "power-adaptive-joint"}) {
     SCOPED_TRACE(a);
     const fs::path dir = fresh_dir("offline_" + a);
     TrainOptions o;

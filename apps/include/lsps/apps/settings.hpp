@@ -13,7 +13,7 @@ namespace lsps::apps {
 
 struct RunSettings {
   std::string task = "arm-ik";        // arm-ik | nao-stand
-  std::string algorithm = "peppcer";  // peppcer | peppcer-diag | power | power-adaptive | cmaes
+  std::string algorithm = "peppcer";  // peppcer | peppcer-diag | power | power-adaptive | power-adaptive-joint | cmaes
   std::string backend = "sim";        // sim (in-process plant) | can (SocketCAN, drive emulator or drives)
   int iterations = 100;               // policy updates
   int rollouts_per_iteration = 30;    // H (CMA-ES: lambda)
