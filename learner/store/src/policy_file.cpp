@@ -9,6 +9,7 @@
 
 #include "lsps/learner/store/atomic_file.hpp"
 #include "lsps/learner/store/crc32.hpp"
+#include "lsps/learner/power.hpp"
 #include "lsps/learner/reward_weighted.hpp"
 
 namespace lsps::learner::store {
@@ -195,6 +196,11 @@ PolicyFile policy_snapshot(const Learner& l, const std::string& task, const std:
   if (const auto* rw = dynamic_cast<const RewardWeightedLearner*>(&l)) {
     p.policy = rw->policy();
     if (algorithm.rfind("power", 0) == 0) p.policy.projection.resize(p.policy.mean.rows(), 0);
+  } else if (const auto* pp = dynamic_cast<const PowerParameterVariance*>(&l)) {
+    // A summary: the policy file holds one variance per joint, the mean over that joint's parameters.
+    p.policy.mean = pp->mean_theta();
+    p.policy.projection.resize(p.policy.mean.rows(), 0);
+    p.policy.variance = pp->parameter_variance().rowwise().mean();
   } else {
     p.policy.mean = l.mean_theta();
     p.policy.projection.resize(p.policy.mean.rows(), 0);
