@@ -26,6 +26,7 @@ set(Eigen3_DIR /usr/share/eigen3/cmake CACHE PATH "Eigen's CMake package (host c
 
 # CLI11 (sim/drive_emulator's command line) is header-only too.
 set(CLI11_DIR /usr/share/cmake/CLI11 CACHE PATH "CLI11's CMake package (host copy, header-only)")
+set(nlohmann_json_DIR /usr/share/cmake/nlohmann_json CACHE PATH "nlohmann_json's CMake package (host copy, header-only; lsps::run writes summary.json)")
 
 # sim/nao needs Simbody, which has no arm64 package here; sim/arm and sim/drive_emulator (which the
 # hal and learner tests use) are plain C++ and cross-build.
