@@ -22,10 +22,16 @@ RunSummary train(Rig& rig, std::unique_ptr<learner::Learner> learner, const RunO
   if (const hal::BusStatus st = rig.bus->activate(); st != hal::BusStatus::kOk)
     throw RunError(ErrorKind::kBackend, std::string("cannot activate the ") + options.backend_name +
                                             " bus (" + hal::to_string(st) + ")");
+  // The drives go off however the run ends (an exception included), once.
   struct Deactivate {
     hal::JointBus& bus;
-    ~Deactivate() { bus.deactivate(); }
-  } deactivate_at_exit{*rig.bus};
+    bool done = false;
+    void now() {
+      if (!done) bus.deactivate();
+      done = true;
+    }
+    ~Deactivate() { now(); }
+  } deactivate{*rig.bus};
   const std::string hint = options.bus_hint.empty() ? "on the " + options.backend_name + " bus" : options.bus_hint;
   auto first_state = std::make_unique<hal::JointState>();
   require_live_bus(*rig.bus, options.loop.bus_timeout_s, hint, *first_state);
@@ -98,6 +104,7 @@ RunSummary train(Rig& rig, std::unique_ptr<learner::Learner> learner, const RunO
   if (!fault_error.empty()) run.note("run stopped: " + fault_error);
   if (!learner_error.empty()) run.note("run stopped: " + learner_error);
   if (stopped_by_request) run.note("run stopped on request (signal)");
+  deactivate.now();  // before the summary, so that the bus counters include the deactivation
   RunSummary sum = run.finish(&rt_report);
   if (!fault_error.empty()) throw RunError(ErrorKind::kRun, "the run stopped: " + fault_error + "; resume it with --resume");
   if (!learner_error.empty()) throw RunError(ErrorKind::kRun, "the run stopped: " + learner_error);
