@@ -19,6 +19,8 @@ learner::RewardWeightedOptions common_options(const Settings& s) {
   o.variance_floor = s.learner.variance_floor;
   o.variance_ceiling = s.learner.variance_ceiling;
   o.rollouts_per_update = s.run.rollouts_per_iteration;
+  o.residual_mean = s.learner.residual_mean == "old" ? learner::ResidualMean::kSampling
+                                                     : learner::ResidualMean::kUpdated;
   return o;
 }
 

@@ -44,6 +44,7 @@ std::vector<Field> fields(Settings& s) {
       {"learner", "variance_floor", &s.learner.variance_floor, "lower bound of every variance"},
       {"learner", "variance_ceiling", &s.learner.variance_ceiling, "upper bound of every variance"},
       {"learner", "em_iterations", &s.learner.em_iterations, "inner EM sweeps per update (PePPcEr)"},
+      {"learner", "residual_mean", &s.learner.residual_mean, "new | old: mean of the W/variance residuals (M after eq. 19, or the sampling M)"},
       {"learner", "cmaes_sigma0", &s.learner.cmaes_sigma0, "CMA-ES initial step size"},
       {"learner", "cmaes_separable", &s.learner.cmaes_separable, "separable (diagonal) CMA-ES"},
       {"rt", "control_rate_hz", &s.rt.control_rate_hz, "control rate"},
@@ -249,6 +250,7 @@ void validate(const Settings& s) {
   require(s.learner.variance_floor > 0.0 && s.learner.variance_ceiling >= s.learner.variance_floor,
           "settings learner.variance_floor/_ceiling need 0 < floor <= ceiling");
   require(s.learner.em_iterations >= 1, "setting learner.em_iterations must be >= 1");
+  require_choice("learner.residual_mean", s.learner.residual_mean, "new", "old");
   require(s.learner.cmaes_sigma0 > 0.0, "setting learner.cmaes_sigma0 must be > 0");
   require(s.rt.control_rate_hz > 0.0 && s.rt.control_rate_hz <= 10000.0,
           "setting rt.control_rate_hz must be in (0, 10000]");

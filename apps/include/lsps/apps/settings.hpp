@@ -38,6 +38,9 @@ struct LearnerSettings {
   double variance_floor = 1e-8;
   double variance_ceiling = 1.0;
   int em_iterations = 1;
+  // The mean the W/σ² steps take residuals about: "new" (M after eq. 19, the ECM order) or "old"
+  // (the M the rollouts were sampled around: Algorithm 1's θ_old, PoWER's ε = Θ − M_old).
+  std::string residual_mean = "new";
   double cmaes_sigma0 = 0.1;
   bool cmaes_separable = false;
 };
