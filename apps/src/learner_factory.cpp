@@ -13,12 +13,15 @@ learner::RewardWeightedOptions common_options(const Settings& s) {
                                                      : learner::WeightMode::kRewardToGo;
   if (s.learner.transform == "shift-min") o.weighting.transform = learner::RewardTransform::kShiftMin;
   else if (s.learner.transform == "exp") o.weighting.transform = learner::RewardTransform::kExponential;
+  else if (s.learner.transform == "rank") o.weighting.transform = learner::RewardTransform::kRank;
   else o.weighting.transform = learner::RewardTransform::kNone;
   o.weighting.beta = s.learner.beta;
+  o.weighting.rank_mu = s.learner.rank_mu;
   o.weighting.importance_best_k = s.learner.importance_best_k;
   o.variance_floor = s.learner.variance_floor;
   o.variance_ceiling = s.learner.variance_ceiling;
   o.rollouts_per_update = s.run.rollouts_per_iteration;
+  o.guard_fraction = s.learner.guard_fraction;
   o.residual_mean = s.learner.residual_mean == "old" ? learner::ResidualMean::kSampling
                                                      : learner::ResidualMean::kUpdated;
   return o;

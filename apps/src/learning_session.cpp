@@ -121,6 +121,17 @@ LearningSession::Event LearningSession::accept(LoggedEpisode& e) {
       }
       p.best_return = best_return_;
       p.wall_s = e.wall_s;
+      if (usable && learner_->observe_evaluation(p.eval_return)) {
+        // The guard rejected this mean policy. Evaluate the restored one in this round too, so the
+        // curve shows the policy the next batch is sampled around; the rejected one is in the log.
+        ++counters_.guard_restores;
+        ev.guard_restored = true;
+        ev.message = "guard: the mean policy of update " + std::to_string(round_) + " (episode " +
+                     std::to_string(e.episode_id) + ") returned " + std::to_string(p.eval_return);
+        for (const auto& [name, value] : e.metrics) ev.message += " " + name + "=" + std::to_string(value);
+        ev.message += "; back to the best evaluated policy (version " + std::to_string(learner_->version()) + ")";
+        eval_needed_ = true;
+      }
     }
     return ev;
   }

@@ -38,13 +38,15 @@ std::vector<Field> fields(Settings& s) {
       {"policy", "initial_variance", &s.policy.initial_variance, "initial exploration variance"},
       {"policy", "w_scale", &s.policy.w_scale, "std of the random initial W"},
       {"learner", "weighting", &s.learner.weighting, "reward-to-go | return"},
-      {"learner", "transform", &s.learner.transform, "none | shift-min | exp"},
+      {"learner", "transform", &s.learner.transform, "none | shift-min | exp | rank"},
       {"learner", "beta", &s.learner.beta, "exp transform temperature"},
+      {"learner", "rank_mu", &s.learner.rank_mu, "rank transform: rollouts with a weight (0 = half of those used)"},
       {"learner", "importance_best_k", &s.learner.importance_best_k, "best k rollouts reused (0 = off)"},
       {"learner", "variance_floor", &s.learner.variance_floor, "lower bound of every variance"},
       {"learner", "variance_ceiling", &s.learner.variance_ceiling, "upper bound of every variance"},
       {"learner", "em_iterations", &s.learner.em_iterations, "inner EM sweeps per update (PePPcEr)"},
       {"learner", "residual_mean", &s.learner.residual_mean, "new | old: mean of the W/variance residuals (M after eq. 19, or the sampling M)"},
+      {"learner", "guard_fraction", &s.learner.guard_fraction, "back to the best evaluated policy when an evaluation returns < this x the best (0 = off)"},
       {"learner", "cmaes_sigma0", &s.learner.cmaes_sigma0, "CMA-ES initial step size"},
       {"learner", "cmaes_separable", &s.learner.cmaes_separable, "separable (diagonal) CMA-ES"},
       {"rt", "control_rate_hz", &s.rt.control_rate_hz, "control rate"},
@@ -244,13 +246,16 @@ void validate(const Settings& s) {
           "setting policy.initial_variance must be > 0");
   require(s.policy.w_scale > 0.0 && std::isfinite(s.policy.w_scale), "setting policy.w_scale must be > 0");
   require_choice("learner.weighting", s.learner.weighting, "reward-to-go", "return");
-  require_choice("learner.transform", s.learner.transform, "none", "shift-min", "exp");
+  require_choice("learner.transform", s.learner.transform, "none", "shift-min", "exp", "rank");
+  require(s.learner.rank_mu >= 0, "setting learner.rank_mu must be >= 0");
   require(s.learner.beta > 0.0, "setting learner.beta must be > 0");
   require(s.learner.importance_best_k >= 0, "setting learner.importance_best_k must be >= 0");
   require(s.learner.variance_floor > 0.0 && s.learner.variance_ceiling >= s.learner.variance_floor,
           "settings learner.variance_floor/_ceiling need 0 < floor <= ceiling");
   require(s.learner.em_iterations >= 1, "setting learner.em_iterations must be >= 1");
   require_choice("learner.residual_mean", s.learner.residual_mean, "new", "old");
+  require(s.learner.guard_fraction >= 0.0 && s.learner.guard_fraction <= 1.0,
+          "setting learner.guard_fraction must be in [0, 1]");
   require(s.learner.cmaes_sigma0 > 0.0, "setting learner.cmaes_sigma0 must be > 0");
   require(s.rt.control_rate_hz > 0.0 && s.rt.control_rate_hz <= 10000.0,
           "setting rt.control_rate_hz must be in (0, 10000]");

@@ -300,6 +300,11 @@ RunSummary train(const TrainOptions& opt) {
             events.line(ev.message);
             progress.message("lsps: " + ev.message);
           }
+          if (ev.guard_restored) {
+            save_policy(dir, *session, s);
+            events.line(ev.message);
+            progress.message("lsps: " + ev.message);
+          }
           if (ev.updated) {
             log->sync();
             if (ev.update_ok) {

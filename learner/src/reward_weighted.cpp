@@ -24,6 +24,8 @@ RewardWeightedLearner::RewardWeightedLearner(Eigen::MatrixXd features, LatentPol
     throw std::invalid_argument("need 0 < variance_floor <= variance_ceiling");
   if (!(options_.ridge_relative >= 0.0)) throw std::invalid_argument("ridge_relative must be >= 0");
   if (options_.rollouts_per_update < 1) throw std::invalid_argument("rollouts_per_update must be >= 1");
+  if (!(options_.guard_fraction >= 0.0 && options_.guard_fraction <= 1.0))
+    throw std::invalid_argument("guard_fraction must be in [0, 1]");
   const rt::PolicySize size{policy_.joints(), policy_.features(), policy_.latent()};
   if (const rt::Status st = rt::check_size<Cap>(size); !rt::ok(st))
     throw std::invalid_argument(std::string("policy size: ") + rt::to_string(st));
@@ -119,10 +121,29 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
   policy_ = std::move(next);
   memory_.commit(valid);
   ++version_;
+  at_best_ = false;
   refresh_rt_policy();
   Result done = Result::success();
   done.rejected_rollouts = rejected;
   return done;
+}
+
+bool RewardWeightedLearner::observe_evaluation(double eval_return) {
+  if (!(options_.guard_fraction > 0.0) || !std::isfinite(eval_return)) return false;
+  if (!has_best_ || eval_return >= best_eval_return_ || at_best_) {
+    has_best_ = true;
+    at_best_ = true;
+    best_eval_return_ = eval_return;
+    best_policy_ = policy_;
+    return false;
+  }
+  if (eval_return >= options_.guard_fraction * best_eval_return_) return false;
+  policy_ = best_policy_;
+  at_best_ = true;
+  ++version_;
+  ++guard_restores_;
+  refresh_rt_policy();
+  return true;
 }
 
 }  // namespace lsps::learner

@@ -11,6 +11,7 @@ Result validate(const WeightingOptions& o) {
   if (o.transform == RewardTransform::kExponential && !(o.beta > 0.0 && std::isfinite(o.beta)))
     return Result::failure("weighting: beta must be finite and > 0");
   if (o.importance_best_k < 0) return Result::failure("weighting: importance_best_k must be >= 0");
+  if (o.rank_mu < 0) return Result::failure("weighting: rank_mu must be >= 0");
   return Result::success();
 }
 
@@ -68,6 +69,31 @@ Result compute_weights(const std::vector<const Rollout*>& rollouts, const Weight
         raw.col(t) = ((raw.col(t).array() - hi) * (o.beta / range)).exp().matrix();
       }
       break;
+    case RewardTransform::kRank: {
+      const Eigen::Index h = raw.rows();
+      const Eigen::Index mu = o.rank_mu > 0 ? std::min<Eigen::Index>(o.rank_mu, h) : (h + 1) / 2;
+      // w_i for rank i = 1..h (0 beyond μ), then each run of tied values gets the mean of its ranks' w.
+      Eigen::VectorXd by_rank = Eigen::VectorXd::Zero(h);
+      for (Eigen::Index i = 0; i < mu; ++i)
+        by_rank(i) = std::log(static_cast<double>(mu) + 0.5) - std::log(static_cast<double>(i + 1));
+      std::vector<Eigen::Index> order(static_cast<std::size_t>(h));
+      for (Eigen::Index t = 0; t < raw.cols(); ++t) {
+        std::iota(order.begin(), order.end(), Eigen::Index{0});
+        const auto col = raw.col(t);
+        std::stable_sort(order.begin(), order.end(),
+                         [&](Eigen::Index a, Eigen::Index b) { return col(a) > col(b); });
+        Eigen::VectorXd w(h);
+        for (Eigen::Index i = 0; i < h;) {
+          Eigen::Index j = i + 1;
+          while (j < h && col(order[static_cast<std::size_t>(j)]) == col(order[static_cast<std::size_t>(i)])) ++j;
+          const double shared = by_rank.segment(i, j - i).mean();
+          for (Eigen::Index k = i; k < j; ++k) w(order[static_cast<std::size_t>(k)]) = shared;
+          i = j;
+        }
+        raw.col(t) = w;
+      }
+      break;
+    }
   }
   if (!raw.allFinite()) return Result::failure("non-finite weight after the reward transform");
   if (!(raw.sum() > 0.0)) return Result::failure("all weights are zero");

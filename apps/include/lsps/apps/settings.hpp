@@ -32,8 +32,9 @@ struct PolicySettings {
 
 struct LearnerSettings {
   std::string weighting = "reward-to-go";  // reward-to-go (the paper) | return
-  std::string transform = "none";          // none | shift-min | exp
+  std::string transform = "none";          // none | shift-min | exp | rank
   double beta = 10.0;                      // exp transform only
+  int rank_mu = 0;                         // rank transform only: weighted rollouts (0 = half)
   int importance_best_k = 0;               // reuse the best k rollouts seen so far (0 = off)
   double variance_floor = 1e-8;
   double variance_ceiling = 1.0;
@@ -41,6 +42,9 @@ struct LearnerSettings {
   // The mean the W/σ² steps take residuals about: "new" (M after eq. 19, the ECM order) or "old"
   // (the M the rollouts were sampled around: Algorithm 1's θ_old, PoWER's ε = Θ − M_old).
   std::string residual_mean = "new";
+  // Guard (0 = off): an evaluation below guard_fraction × the best evaluated return so far sends the
+  // learner back to that best policy (counted, logged in events.log); PePPcEr and PoWER only.
+  double guard_fraction = 0.0;
   double cmaes_sigma0 = 0.1;
   bool cmaes_separable = false;
 };

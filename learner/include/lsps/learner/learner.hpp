@@ -38,8 +38,16 @@ class Learner {
 
   virtual std::string name() const = 0;
 
-  // Number of successful updates so far.
+  // Number of policy changes so far: successful updates (and guard restores, below).
   virtual std::uint64_t version() const = 0;
+
+  // The return of a noise-free evaluation of the current mean policy (Θ = mean_theta()). A learner
+  // with a guard against updates that make the mean policy worse may answer by going back to the
+  // best policy it has seen evaluated; it returns true when it did (the version then advances).
+  virtual bool observe_evaluation(double eval_return) {
+    (void)eval_return;
+    return false;
+  }
 };
 
 }  // namespace lsps::learner

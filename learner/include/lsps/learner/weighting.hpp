@@ -22,12 +22,19 @@ enum class RewardTransform {
   kNone,         // weights used as they are; a negative one is an error
   kShiftMin,     // q − min over the rollouts at that step (the worst rollout gets weight 0)
   kExponential,  // exp(β (q − max) / (max − min)) over the rollouts at that step
+  // CMA-ES's rank weights over the rollouts at that step: the i-th best (i = 1..μ) gets
+  // ln(μ + 1/2) − ln i, the rest 0 (tied values share their weights equally). Depends only on the
+  // order of the rewards, so the update's greediness is the same whatever the reward's scale: eq. 25's
+  // exp(β·rf) otherwise makes the weights nearly equal while the foot is down and a single rollout's
+  // once the clearance spreads over centimetres.
+  kRank,
 };
 
 struct WeightingOptions {
   WeightMode mode = WeightMode::kRewardToGo;
   RewardTransform transform = RewardTransform::kNone;
   double beta = 10.0;          // kExponential only; > 0
+  int rank_mu = 0;             // kRank only: rollouts with a weight (0: half of those used, rounded up)
   int importance_best_k = 0;   // > 0: update from the best k rollouts seen so far; 0 = current batch
 };
 
