@@ -121,16 +121,22 @@ LearningSession::Event LearningSession::accept(LoggedEpisode& e) {
       }
       p.best_return = best_return_;
       p.wall_s = e.wall_s;
-      if (usable && learner_->observe_evaluation(p.eval_return)) {
-        // The guard rejected this mean policy. Evaluate the restored one in this round too, so the
-        // curve shows the policy the next batch is sampled around; the rejected one is in the log.
-        ++counters_.guard_restores;
-        ev.guard_restored = true;
+      // The guard: after the last update the learner goes back at once and the restored policy is
+      // evaluated again, so that the run's result is the policy it ends with (policy.lsps); before
+      // that the next update starts from the best policy (the batch proposed with this evaluation
+      // keeps coming from the rejected one, however far sampling ran ahead, so runs and resumes stay
+      // bit-exact). The curve keeps the rejected policy's evaluation: it is a measurement.
+      const bool last = round_ >= iterations_;
+      if (usable && learner_->observe_evaluation(p.eval_return, last)) {
+        ++counters_.guard_rejections;
+        ev.guard_rejected = true;
+        ev.guard_restored = last;
         ev.message = "guard: the mean policy of update " + std::to_string(round_) + " (episode " +
                      std::to_string(e.episode_id) + ") returned " + std::to_string(p.eval_return);
         for (const auto& [name, value] : e.metrics) ev.message += " " + name + "=" + std::to_string(value);
-        ev.message += "; back to the best evaluated policy (version " + std::to_string(learner_->version()) + ")";
-        eval_needed_ = true;
+        ev.message += last ? "; back to the best evaluated policy (version " + std::to_string(learner_->version()) + ")"
+                           : "; rejected: the next update starts from the best evaluated policy";
+        if (last) eval_needed_ = true;
       }
     }
     return ev;

@@ -37,7 +37,7 @@ std::string summary_json(const RunSummary& s) {
   c["rejected_nonfinite_reward"] = s.counters.rejected_nonfinite;
   c["rejected_aborted"] = s.counters.rejected_aborted;
   c["update_failures"] = s.counters.update_failures;
-  c["guard_restores"] = s.counters.guard_restores;
+  c["guard_rejections"] = s.counters.guard_rejections;
   const RtReport& r = s.rt;
   auto& t = j["rt"];
   t["clock"] = r.clock;

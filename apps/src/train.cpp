@@ -300,8 +300,8 @@ RunSummary train(const TrainOptions& opt) {
             events.line(ev.message);
             progress.message("lsps: " + ev.message);
           }
-          if (ev.guard_restored) {
-            save_policy(dir, *session, s);
+          if (ev.guard_rejected) {
+            if (ev.guard_restored) save_policy(dir, *session, s);
             events.line(ev.message);
             progress.message("lsps: " + ev.message);
           }

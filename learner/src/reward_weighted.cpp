@@ -109,7 +109,8 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
     return prepared;
   }
   LatentPolicy next;
-  Result stepped = step(data, policy_, next);
+  // A rejected policy (guard): this update starts from the best evaluated one instead.
+  Result stepped = step(data, restore_pending_ ? best_policy_ : policy_, next);
   if (stepped) {
     limit_variance(next.variance);
     stepped = validate(next);
@@ -118,6 +119,7 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
     stepped.rejected_rollouts = rejected;
     return stepped;  // policy_ untouched
   }
+  if (restore_pending_) restore_best();
   policy_ = std::move(next);
   memory_.commit(valid);
   ++version_;
@@ -128,21 +130,30 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
   return done;
 }
 
-bool RewardWeightedLearner::observe_evaluation(double eval_return) {
+void RewardWeightedLearner::restore_best() {
+  policy_ = best_policy_;
+  at_best_ = true;
+  restore_pending_ = false;
+  ++guard_restores_;
+}
+
+bool RewardWeightedLearner::observe_evaluation(double eval_return, bool now) {
   if (!(options_.guard_fraction > 0.0) || !std::isfinite(eval_return)) return false;
   if (!has_best_ || eval_return >= best_eval_return_ || at_best_) {
     has_best_ = true;
     at_best_ = true;
+    restore_pending_ = false;
     best_eval_return_ = eval_return;
     best_policy_ = policy_;
     return false;
   }
   if (eval_return >= options_.guard_fraction * best_eval_return_) return false;
-  policy_ = best_policy_;
-  at_best_ = true;
-  ++version_;
-  ++guard_restores_;
-  refresh_rt_policy();
+  restore_pending_ = true;
+  if (now) {
+    restore_best();
+    ++version_;
+    refresh_rt_policy();
+  }
   return true;
 }
 

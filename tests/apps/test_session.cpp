@@ -195,10 +195,11 @@ TEST(LearningSession, ALogOfOtherSettingsIsRefused) {
       std::runtime_error);
 }
 
-TEST(LearningSession, TheGuardRestoresTheBestPolicyEvaluatesItAgainAndReplaysExactly) {
-  // guard_fraction = 1: every evaluation below the best so far sends the learner back, and the
-  // restored policy is evaluated again in the same round, so on this deterministic task the curve
-  // never goes down; each restore is one extra evaluation episode and one extra policy version.
+TEST(LearningSession, TheGuardEndsTheRunOnTheBestEvaluatedPolicyAndReplaysExactly) {
+  // guard_fraction = 1: every evaluation below the best so far is rejected (the next update starts
+  // from the best evaluated policy); a rejected last update sends the learner back at once and the
+  // restored policy is evaluated again, so on this deterministic task the final evaluation is the
+  // best of the run.
   Settings s = small_arm("peppcer");
   s.run.iterations = 12;
   s.policy.initial_variance = 0.2;  // large steps: some updates make the mean policy worse
@@ -208,32 +209,41 @@ TEST(LearningSession, TheGuardRestoresTheBestPolicyEvaluatesItAgainAndReplaysExa
   std::vector<LoggedEpisode> log;
   run_live(reference, shape, log);
   ASSERT_TRUE(reference.done());
-  const std::uint64_t restores = reference.counters().guard_restores;
-  EXPECT_GT(restores, 0u);
+  const std::uint64_t rejections = reference.counters().guard_rejections;
+  EXPECT_GT(rejections, 0u);
   std::size_t evaluations = 0;
-  for (const auto& e : log) evaluations += e.kind == EpisodeKind::kEvaluation;
-  EXPECT_EQ(evaluations, static_cast<std::size_t>(s.run.iterations + 1) + restores);
-  EXPECT_EQ(reference.learner().version(), static_cast<std::uint64_t>(s.run.iterations) + restores);
+  double best = -1e300;
+  for (const auto& e : log)
+    if (e.kind == EpisodeKind::kEvaluation) {
+      ++evaluations;
+      best = std::max(best, e.total_return());
+    }
   const auto& h = reference.history();
-  for (std::size_t i = 1; i < h.size(); ++i) EXPECT_GE(h[i].eval_return, h[i - 1].eval_return) << i;
-  // Without the guard the same run's curve does go down somewhere (else this test proves nothing).
+  ASSERT_EQ(h.size(), static_cast<std::size_t>(s.run.iterations + 1));
+  EXPECT_EQ(h.back().eval_return, best);
+  EXPECT_EQ(h.back().policy_version, reference.learner().version());
+  const bool final_restore = evaluations == h.size() + 1;
+  EXPECT_TRUE(final_restore || evaluations == h.size());
+  EXPECT_EQ(reference.learner().version(), static_cast<std::uint64_t>(s.run.iterations) + (final_restore ? 1u : 0u));
+  // Without the guard the same run ends below its best (else this test proves nothing).
   Settings off = s;
   off.learner.guard_fraction = 0.0;
   LearningSession unguarded = make_session(off, shape);
   std::vector<LoggedEpisode> log_off;
   run_live(unguarded, shape, log_off);
-  EXPECT_EQ(unguarded.counters().guard_restores, 0u);
-  bool went_down = false;
-  for (std::size_t i = 1; i < unguarded.history().size(); ++i)
-    went_down |= unguarded.history()[i].eval_return < unguarded.history()[i - 1].eval_return;
-  EXPECT_TRUE(went_down);
+  EXPECT_EQ(unguarded.counters().guard_rejections, 0u);
+  double best_off = -1e300;
+  for (const auto& p : unguarded.history()) best_off = std::max(best_off, p.eval_return);
+  EXPECT_LT(unguarded.history().back().eval_return, best_off);
   // A replay of a prefix, then live, rebuilds the guarded run exactly.
-  LearningSession resumed = make_session(s, shape);
-  std::vector<LoggedEpisode> episodes(log.begin(), log.begin() + static_cast<std::ptrdiff_t>(log.size() / 2));
-  for (LoggedEpisode e : episodes) resumed.replay(e);
-  run_live(resumed, shape, episodes);
-  ASSERT_EQ(episodes.size(), log.size());
-  EXPECT_EQ(resumed.learner().mean_theta(), reference.learner().mean_theta());
-  EXPECT_EQ(resumed.counters().guard_restores, restores);
-  expect_same_history(reference, resumed);
+  for (std::size_t cut : {log.size() / 3, log.size() / 2, log.size() - 1}) {
+    LearningSession resumed = make_session(s, shape);
+    std::vector<LoggedEpisode> episodes(log.begin(), log.begin() + static_cast<std::ptrdiff_t>(cut));
+    for (LoggedEpisode e : episodes) resumed.replay(e);
+    run_live(resumed, shape, episodes);
+    ASSERT_EQ(episodes.size(), log.size());
+    EXPECT_EQ(resumed.learner().mean_theta(), reference.learner().mean_theta());
+    EXPECT_EQ(resumed.counters().guard_rejections, rejections);
+    expect_same_history(reference, resumed);
+  }
 }

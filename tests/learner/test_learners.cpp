@@ -223,31 +223,48 @@ TEST(Learners, ImportanceSamplingUsesTheBestK) {
   EXPECT_LT((pw.policy().mean - ref.policy().mean).norm(), 1e-12);
 }
 
-TEST(Learners, GuardGoesBackToTheBestEvaluatedPolicyOnlyWhenAnEvaluationFallsBelowItsFraction) {
+TEST(Learners, GuardStartsTheNextUpdateFromTheBestEvaluatedPolicyWhenAnEvaluationFallsBelowItsFraction) {
   const Eigen::MatrixXd phi = features(5, 10);
   rt::Rng init(4);
   const Toy toy{phi, random_matrix(init, 3, 5)};
-  PeppcerOptions o = peppcer_options();
+  PeppcerOptions o = peppcer_options();  // no importance-sampling memory: updates depend on the batch only
   o.common.rollouts_per_update = 8;
+  PeppcerOptions off_options = o;
   o.common.guard_fraction = 0.5;
   Peppcer l(phi, random_initial_policy(Eigen::MatrixXd::Zero(3, 5), 2, 0.05, 0.2, 5), o);
   const LatentPolicy start = l.policy();
   rt::Rng rng(8);
-  EXPECT_FALSE(l.observe_evaluation(1.0));  // the first evaluation is the record
+  EXPECT_FALSE(l.observe_evaluation(1.0, false));  // the first evaluation is the record
   ASSERT_TRUE(l.update(batch_of(l, toy, rng, 8)).ok);
-  EXPECT_FALSE(l.observe_evaluation(0.6));  // worse, but within the fraction: kept
+  EXPECT_FALSE(l.observe_evaluation(0.6, false));  // worse, but within the fraction: kept
   ASSERT_TRUE(l.update(batch_of(l, toy, rng, 8)).ok);
   const LatentPolicy after_two = l.policy();
   ASSERT_EQ(l.version(), 2u);
-  EXPECT_TRUE(l.observe_evaluation(0.4));   // < 0.5 × 1.0: back to the version-0 policy
+  EXPECT_TRUE(l.observe_evaluation(0.4, false));   // < 0.5 × 1.0: rejected ...
+  EXPECT_EQ(l.policy().mean, after_two.mean);       // ... but sampling stays on it until the update
+  EXPECT_EQ(l.version(), 2u);
+  EXPECT_EQ(l.guard_restores(), 0u);
+  // The next update is the update of the version-0 policy (an unguarded learner started there)
+  // from this batch, sampled around the rejected policy.
+  const RolloutBatch batch = batch_of(l, toy, rng, 8);
+  Peppcer from_start(phi, start, off_options);
+  ASSERT_TRUE(from_start.update(batch).ok);
+  ASSERT_TRUE(l.update(batch).ok);
   EXPECT_EQ(l.version(), 3u);
   EXPECT_EQ(l.guard_restores(), 1u);
+  EXPECT_EQ(l.policy().mean, from_start.policy().mean);
+  EXPECT_EQ(l.policy().projection, from_start.policy().projection);
+  EXPECT_EQ(l.policy().variance, from_start.policy().variance);
+  Peppcer from_after_two(phi, after_two, off_options);
+  ASSERT_TRUE(from_after_two.update(batch).ok);
+  EXPECT_NE(l.policy().mean, from_after_two.policy().mean);
+  // `now` (the end of a run): back at once, a new version, sampled from.
+  EXPECT_TRUE(l.observe_evaluation(0.2, true));
+  EXPECT_EQ(l.version(), 4u);
+  EXPECT_EQ(l.guard_restores(), 2u);
   EXPECT_EQ(l.policy().mean, start.mean);
   EXPECT_EQ(l.policy().projection, start.projection);
   EXPECT_EQ(l.policy().variance, start.variance);
-  EXPECT_NE(l.policy().mean, after_two.mean);
-  EXPECT_EQ(l.mean_theta(), start.mean);
-  // Sampling comes from the restored policy.
   rt::PolicyParams<Cap> rp;
   ASSERT_TRUE(rt::ok(rp.resize({3, 5, 2})));
   rp.mean = start.mean;
@@ -258,18 +275,24 @@ TEST(Learners, GuardGoesBackToTheBestEvaluatedPolicyOnlyWhenAnEvaluationFallsBel
   ASSERT_TRUE(l.propose(a, from_learner).ok);
   ASSERT_TRUE(rt::ok(rt::sample_episode(rp, b, 1, from_rt)));
   EXPECT_EQ(from_learner.theta, from_rt.theta);
-  // A lower re-measurement of the restored policy lowers the record; it does not restore again.
-  EXPECT_FALSE(l.observe_evaluation(0.3));
-  EXPECT_EQ(l.guard_restores(), 1u);
+  // A lower re-measurement of the restored policy lowers the record; it is not rejected again.
+  EXPECT_FALSE(l.observe_evaluation(0.3, false));
   ASSERT_TRUE(l.update(batch_of(l, toy, rng, 8)).ok);
-  EXPECT_FALSE(l.observe_evaluation(0.2));  // 0.2 >= 0.5 × 0.3
-  EXPECT_TRUE(l.observe_evaluation(0.1));   // < 0.5 × 0.3
   EXPECT_EQ(l.guard_restores(), 2u);
-  // Off (the default): never restores.
-  Peppcer off(phi, random_initial_policy(Eigen::MatrixXd::Zero(3, 5), 2, 0.05, 0.2, 5), peppcer_options());
-  EXPECT_FALSE(off.observe_evaluation(1.0));
-  ASSERT_TRUE(off.update(batch_of(off, toy, rng, 20)).ok);
-  EXPECT_FALSE(off.observe_evaluation(1e-9));
+  EXPECT_FALSE(l.observe_evaluation(0.2, false));  // 0.2 >= 0.5 × 0.3
+  EXPECT_TRUE(l.observe_evaluation(0.1, false));   // < 0.5 × 0.3
+  // A failed update changes nothing, the rejection stays pending.
+  const LatentPolicy before_failure = l.policy();
+  EXPECT_FALSE(l.update(RolloutBatch{}).ok);
+  EXPECT_EQ(l.policy().mean, before_failure.mean);
+  EXPECT_EQ(l.guard_restores(), 2u);
+  ASSERT_TRUE(l.update(batch_of(l, toy, rng, 8)).ok);
+  EXPECT_EQ(l.guard_restores(), 3u);
+  // Off (the default): never rejects.
+  Peppcer off(phi, start, off_options);
+  EXPECT_FALSE(off.observe_evaluation(1.0, false));
+  ASSERT_TRUE(off.update(batch_of(off, toy, rng, 8)).ok);
+  EXPECT_FALSE(off.observe_evaluation(1e-9, true));
   EXPECT_EQ(off.version(), 1u);
   o.common.guard_fraction = 1.5;
   EXPECT_THROW(Peppcer(phi, start, o), std::invalid_argument);

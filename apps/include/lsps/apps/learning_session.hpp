@@ -44,7 +44,7 @@ struct SessionCounters {
   std::uint64_t rejected_nonfinite = 0; // NaN/Inf reward
   std::uint64_t rejected_aborted = 0;   // bus fault / not completed
   std::uint64_t update_failures = 0;    // the learner refused a batch (policy kept)
-  std::uint64_t guard_restores = 0;     // an evaluation worse than the guard allows: back to the best policy
+  std::uint64_t guard_rejections = 0;   // evaluations worse than the guard allows (next update from the best policy)
 };
 
 class LearningSession {
@@ -63,8 +63,9 @@ class LearningSession {
     bool update_ok = false;
     bool rejected = false;
     bool evaluation_recorded = false;
-    bool guard_restored = false; // the learner went back to its best policy after this evaluation
-                                 // (a new policy version, evaluated next in the same round)
+    bool guard_rejected = false; // the guard rejected the evaluated policy (message says so)
+    bool guard_restored = false; // ... after the last update: back to the best policy at once (a new
+                                 // version, to be saved and evaluated)
     std::string message;         // rejection or update error, for the log
   };
   // A finished episode, in the order episodes ran. Sets e.iteration and e.rejected. Throws

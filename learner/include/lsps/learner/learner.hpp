@@ -42,10 +42,14 @@ class Learner {
   virtual std::uint64_t version() const = 0;
 
   // The return of a noise-free evaluation of the current mean policy (Θ = mean_theta()). A learner
-  // with a guard against updates that make the mean policy worse may answer by going back to the
-  // best policy it has seen evaluated; it returns true when it did (the version then advances).
-  virtual bool observe_evaluation(double eval_return) {
+  // with a guard against updates that make the mean policy worse answers true when it rejects this
+  // policy: the next update() then starts from the best policy it has seen evaluated instead (the
+  // rollouts already sampled around the rejected one still count). With `now` the learner goes back
+  // at once (the version advances): for the end of a run, when no update follows. Deferring to the
+  // update keeps the policy fixed while a batch is sampled, however far sampling runs ahead.
+  virtual bool observe_evaluation(double eval_return, bool now) {
     (void)eval_return;
+    (void)now;
     return false;
   }
 };

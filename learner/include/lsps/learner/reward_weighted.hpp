@@ -28,10 +28,10 @@ struct RewardWeightedOptions {
   double ridge_relative = 1e-9;   // mean step ridge, relative to tr(Σ q φφᵀ/φᵀφ)/P
   int rollouts_per_update = 30;
   // Guard against an update that makes the mean policy worse (0 = off): when an evaluation returns
-  // less than guard_fraction × the best evaluated return so far, the learner goes back to that best
-  // policy (M, W, Ψ). The importance-sampling memory stays: its rollouts are still the best seen.
-  // One bad EM step (weights on rollouts whose average falls: balance is a narrow ridge) then costs
-  // one evaluation and one batch instead of the run.
+  // less than guard_fraction × the best evaluated return so far, the next update starts from that
+  // best policy (M, W, Ψ) instead of the rejected one. The importance-sampling memory stays: its
+  // rollouts are still the best seen. One bad EM step (weights on rollouts whose average falls:
+  // balance is a narrow ridge) then costs one batch instead of the rest of the run.
   double guard_fraction = 0.0;
 };
 
@@ -46,7 +46,7 @@ class RewardWeightedLearner : public Learner {
   Eigen::MatrixXd mean_theta() const override { return policy_.mean; }
   int rollouts_per_update() const override { return options_.rollouts_per_update; }
   std::uint64_t version() const override { return version_; }
-  bool observe_evaluation(double eval_return) override;
+  bool observe_evaluation(double eval_return, bool now) override;
   std::uint64_t guard_restores() const { return guard_restores_; }
 
   const LatentPolicy& policy() const { return policy_; }
@@ -69,10 +69,13 @@ class RewardWeightedLearner : public Learner {
   std::uint64_t version_ = 0;
   std::uint64_t next_episode_id_ = 1;
   // The guard's record: the best evaluated policy and its return; at_best_ while the policy in force
-  // is that one (just restored, no update since), so that a lower re-measurement of it (noise on a
-  // robot) lowers the record instead of restoring the same policy again.
+  // is that one (recorded or restored, no update since), so that a lower re-measurement of it (noise
+  // on a robot) lowers the record instead of rejecting the same policy; restore_pending_ after a
+  // rejection until the next successful update (or an immediate restore).
+  void restore_best();
   bool has_best_ = false;
   bool at_best_ = false;
+  bool restore_pending_ = false;
   double best_eval_return_ = 0.0;
   LatentPolicy best_policy_;
   std::uint64_t guard_restores_ = 0;
