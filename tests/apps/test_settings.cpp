@@ -2,7 +2,10 @@
 // round trip, and clear errors (file, line, key) for broken input.
 #include <gtest/gtest.h>
 
+#include "lsps/apps/learner_factory.hpp"
+#include "lsps/apps/rig.hpp"
 #include "lsps/apps/settings.hpp"
+#include "lsps/learner/reward_weighted.hpp"
 
 using namespace lsps::apps;
 
@@ -103,4 +106,43 @@ TEST(Settings, ValidationNamesTheBadSetting) {
   s.learner.variance_floor = 2.0;
   s.learner.variance_ceiling = 1.0;
   EXPECT_NE(error_of([&] { validate(s); }).find("variance_floor"), std::string::npos);
+}
+
+TEST(Settings, TheIssue10LearnerSettingsAreCheckedAndReachTheLearner) {
+  Settings s;
+  s.learner.residual_mean = "middle";
+  EXPECT_NE(error_of([&] { validate(s); }).find("learner.residual_mean"), std::string::npos);
+  s = Settings{};
+  s.learner.guard_fraction = 1.5;
+  EXPECT_NE(error_of([&] { validate(s); }).find("learner.guard_fraction"), std::string::npos);
+  s = Settings{};
+  s.learner.rank_mu = -1;
+  EXPECT_NE(error_of([&] { validate(s); }).find("learner.rank_mu"), std::string::npos);
+  s = Settings{};
+  s.learner.transform = "ranks";
+  EXPECT_NE(error_of([&] { validate(s); }).find("learner.transform"), std::string::npos);
+  // The defaults keep the earlier behaviour; the settings reach the learner's options.
+  s = Settings{};
+  const TaskShape shape = task_shape(s);
+  auto as_rw = [](const std::unique_ptr<lsps::learner::Learner>& l) {
+    return dynamic_cast<const lsps::learner::RewardWeightedLearner&>(*l).common_options();
+  };
+  lsps::learner::RewardWeightedOptions o = as_rw(make_learner(s, shape));
+  EXPECT_EQ(o.residual_mean, lsps::learner::ResidualMean::kUpdated);
+  EXPECT_EQ(o.guard_fraction, 0.0);
+  EXPECT_EQ(o.weighting.transform, lsps::learner::RewardTransform::kNone);
+  apply_override(s, "learner.residual_mean=old");
+  apply_override(s, "learner.guard_fraction=0.5");
+  apply_override(s, "learner.transform=rank");
+  apply_override(s, "learner.rank_mu=4");
+  validate(s);
+  o = as_rw(make_learner(s, shape));
+  EXPECT_EQ(o.residual_mean, lsps::learner::ResidualMean::kSampling);
+  EXPECT_EQ(o.guard_fraction, 0.5);
+  EXPECT_EQ(o.weighting.transform, lsps::learner::RewardTransform::kRank);
+  EXPECT_EQ(o.weighting.rank_mu, 4);
+  const Settings back = parse_settings(to_toml(s), "settings.toml");
+  EXPECT_EQ(back.learner.residual_mean, "old");
+  EXPECT_EQ(back.learner.guard_fraction, 0.5);
+  EXPECT_EQ(back.learner.rank_mu, 4);
 }
