@@ -102,7 +102,10 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
   WeightedActions data;
   std::vector<const Rollout*> valid;
   int rejected = 0;
-  Result prepared = prepare_weighted_actions(batch, features_, policy_.joints(), memory_,
+  // A rejected policy (guard): this update starts from the best evaluated policy and the
+  // importance-sampling memory it had; the memory since then produced the rejected average.
+  Result prepared = prepare_weighted_actions(batch, features_, policy_.joints(),
+                                             restore_pending_ ? best_memory_ : memory_,
                                              options_.weighting, data, valid, rejected);
   if (!prepared) {
     prepared.rejected_rollouts = rejected;
@@ -132,6 +135,7 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
 
 void RewardWeightedLearner::restore_best() {
   policy_ = best_policy_;
+  memory_ = best_memory_;
   at_best_ = true;
   restore_pending_ = false;
   ++guard_restores_;
@@ -145,6 +149,7 @@ bool RewardWeightedLearner::observe_evaluation(double eval_return, bool now) {
     restore_pending_ = false;
     best_eval_return_ = eval_return;
     best_policy_ = policy_;
+    best_memory_ = memory_;
     return false;
   }
   if (eval_return >= options_.guard_fraction * best_eval_return_) return false;

@@ -227,8 +227,9 @@ TEST(Learners, GuardStartsTheNextUpdateFromTheBestEvaluatedPolicyWhenAnEvaluatio
   const Eigen::MatrixXd phi = features(5, 10);
   rt::Rng init(4);
   const Toy toy{phi, random_matrix(init, 3, 5)};
-  PeppcerOptions o = peppcer_options();  // no importance-sampling memory: updates depend on the batch only
+  PeppcerOptions o = peppcer_options();
   o.common.rollouts_per_update = 8;
+  o.common.weighting.importance_best_k = 4;  // the memory goes back with the policy
   PeppcerOptions off_options = o;
   o.common.guard_fraction = 0.5;
   Peppcer l(phi, random_initial_policy(Eigen::MatrixXd::Zero(3, 5), 2, 0.05, 0.2, 5), o);
@@ -244,8 +245,8 @@ TEST(Learners, GuardStartsTheNextUpdateFromTheBestEvaluatedPolicyWhenAnEvaluatio
   EXPECT_EQ(l.policy().mean, after_two.mean);       // ... but sampling stays on it until the update
   EXPECT_EQ(l.version(), 2u);
   EXPECT_EQ(l.guard_restores(), 0u);
-  // The next update is the update of the version-0 policy (an unguarded learner started there)
-  // from this batch, sampled around the rejected policy.
+  // The next update is the update of the version-0 policy with its (empty) memory — an unguarded
+  // learner started there — from this batch, sampled around the rejected policy.
   const RolloutBatch batch = batch_of(l, toy, rng, 8);
   Peppcer from_start(phi, start, off_options);
   ASSERT_TRUE(from_start.update(batch).ok);

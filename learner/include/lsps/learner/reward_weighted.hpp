@@ -29,9 +29,10 @@ struct RewardWeightedOptions {
   int rollouts_per_update = 30;
   // Guard against an update that makes the mean policy worse (0 = off): when an evaluation returns
   // less than guard_fraction × the best evaluated return so far, the next update starts from that
-  // best policy (M, W, Ψ) instead of the rejected one. The importance-sampling memory stays: its
-  // rollouts are still the best seen. One bad EM step (weights on rollouts whose average falls:
-  // balance is a narrow ridge) then costs one batch instead of the rest of the run.
+  // best policy (M, W, Ψ) and the importance-sampling memory it had, instead of the rejected one:
+  // the elites kept since produced the rejected average, and would produce it again. One bad EM
+  // step (weights on rollouts whose average falls: balance is a narrow ridge) then costs one batch
+  // instead of the rest of the run.
   double guard_fraction = 0.0;
 };
 
@@ -78,6 +79,7 @@ class RewardWeightedLearner : public Learner {
   bool restore_pending_ = false;
   double best_eval_return_ = 0.0;
   LatentPolicy best_policy_;
+  EliteMemory best_memory_;
   std::uint64_t guard_restores_ = 0;
 };
 
