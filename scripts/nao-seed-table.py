@@ -33,7 +33,7 @@ def count_guard(run):
 
 def main():
     out, seeds = sys.argv[1], sys.argv[2:]
-    rows, firsts, ok_runs = [], [], 0
+    rows, firsts, ok_runs, final_ok, clean = [], [], 0, 0, 0
     print("| seed | first success (rollouts) | falls after | not-success after | final clearance cm | final head | best clearance cm | guard | meets issue |")
     print("|---|---|---|---|---|---|---|---|---|")
     for s in seeds:
@@ -61,6 +61,8 @@ def main():
         head = float(last["eval_head_fraction"])
         meets = first is not None and last["eval_success"] == "1" and clear >= CLEARANCE_M and falls == 0
         ok_runs += meets
+        final_ok += last["eval_success"] == "1"
+        clean += first is not None and falls == 0
         firsts.append(first if first is not None else float("inf"))
         print(f"| {s} | {first if first is not None else 'never'} | {falls} | {misses} | {100 * clear:.1f} | "
               f"{head:.3f} | {100 * best:.1f} | {count_guard(run)} | {'yes' if meets else 'no'} |")
@@ -69,7 +71,8 @@ def main():
         worst = max(firsts)
         fmt = lambda v: "never" if v == float("inf") else f"{v:g}"
         print(f"\n{ok_runs}/{len(firsts)} runs meet the issue; first success: median {fmt(med)}, "
-              f"worst {fmt(worst)} rollouts; {sum(f != float('inf') for f in firsts)}/{len(firsts)} ever succeed")
+              f"worst {fmt(worst)} rollouts; {sum(f != float('inf') for f in firsts)}/{len(firsts)} ever succeed; "
+              f"{final_ok}/{len(firsts)} end successful; {clean}/{len(firsts)} succeed with no fall after")
 
 
 if __name__ == "__main__":
