@@ -22,8 +22,10 @@ learner::RewardWeightedOptions common_options(const Settings& s) {
   o.variance_ceiling = s.learner.variance_ceiling;
   o.rollouts_per_update = s.run.rollouts_per_iteration;
   o.guard_fraction = s.learner.guard_fraction;
-  o.residual_mean = s.learner.residual_mean == "old" ? learner::ResidualMean::kSampling
-                                                     : learner::ResidualMean::kUpdated;
+  // Two spellings each ("updated" / "sampling" as issue10-ard names them): one option.
+  o.residual_mean = s.learner.residual_mean == "old" || s.learner.residual_mean == "sampling"
+                        ? learner::ResidualMean::kSampling
+                        : learner::ResidualMean::kUpdated;
   return o;
 }
 
@@ -33,11 +35,12 @@ std::uint64_t w_seed(const Settings& s) { return static_cast<std::uint64_t>(s.ru
 
 }  // namespace
 
+// power-adaptive (a variance per parameter) is not: its D × P variances do not fit a policy file.
 bool is_reward_weighted(const std::string& a) {
-  return a == "peppcer" || a == "peppcer-diag" || a == "power" || a == "power-adaptive";
+  return a == "peppcer" || a == "peppcer-diag" || a == "power" || a == "power-adaptive-joint";
 }
 
-std::unique_ptr<learner::Learner> make_learner(const Settings& s, const TaskShape& shape,
+std::unique_ptr<learner::Learner> make_learner(const Settings& s, const learner::TaskShape& shape,
                                                const learner::LatentPolicy* start) {
   const std::string& a = s.run.algorithm;
   const Eigen::MatrixXd& mean0 = start ? start->mean : shape.initial_mean;
@@ -52,10 +55,23 @@ std::unique_ptr<learner::Learner> make_learner(const Settings& s, const TaskShap
                                                s.policy.w_scale, w_seed(s));
     return std::make_unique<learner::Peppcer>(shape.features_pt, std::move(init), o);
   }
-  if (a == "power" || a == "power-adaptive") {
+  if (a == "power-adaptive") {
+    const learner::RewardWeightedOptions c = common_options(s);
+    learner::PowerParameterVarianceOptions o;
+    o.weighting = c.weighting;
+    o.variance_floor = c.variance_floor;
+    o.variance_ceiling = c.variance_ceiling;
+    o.rollouts_per_update = c.rollouts_per_update;
+    // From a policy file (per-joint variances): every parameter of joint j starts at σ_j².
+    const Eigen::MatrixXd var =
+        start ? Eigen::MatrixXd(start->variance.replicate(1, shape.features_pt.rows()))
+              : Eigen::MatrixXd::Constant(shape.joints, shape.features_pt.rows(), s.policy.initial_variance);
+    return std::make_unique<learner::PowerParameterVariance>(shape.features_pt, mean0, var, o);
+  }
+  if (a == "power" || a == "power-adaptive-joint") {
     learner::PowerOptions o;
     o.common = common_options(s);
-    o.adaptive_variance = a == "power-adaptive";
+    o.adaptive_variance = a == "power-adaptive-joint";
     const Eigen::VectorXd var =
         start ? start->variance : Eigen::VectorXd::Constant(shape.joints, s.policy.initial_variance);
     return std::make_unique<learner::Power>(shape.features_pt, mean0, var, o);
@@ -70,21 +86,5 @@ std::unique_ptr<learner::Learner> make_learner(const Settings& s, const TaskShap
   throw SettingsError("unknown algorithm " + a);
 }
 
-PolicyFile policy_snapshot(const learner::Learner& l, const Settings& s) {
-  PolicyFile p;
-  p.task = s.run.task;
-  p.algorithm = s.run.algorithm;
-  p.version = l.version();
-  if (const auto* rw = dynamic_cast<const learner::RewardWeightedLearner*>(&l)) {
-    p.policy = rw->policy();
-    if (s.run.algorithm == "power" || s.run.algorithm == "power-adaptive")
-      p.policy.projection.resize(p.policy.mean.rows(), 0);
-  } else {
-    p.policy.mean = l.mean_theta();
-    p.policy.projection.resize(p.policy.mean.rows(), 0);
-    p.policy.variance = Eigen::VectorXd::Zero(p.policy.mean.rows());
-  }
-  return p;
-}
 
 }  // namespace lsps::apps

@@ -25,7 +25,9 @@ struct Field {
 std::vector<Field> fields(Settings& s) {
   return {
       {"run", "task", &s.run.task, "arm-ik | nao-stand"},
-      {"run", "algorithm", &s.run.algorithm, "peppcer | peppcer-diag | power | power-adaptive | cmaes"},
+      {"run", "algorithm", &s.run.algorithm,
+       "peppcer | peppcer-diag | power | power-adaptive (Kober & Peters: a variance per parameter) | "
+       "power-adaptive-joint (a variance per joint) | cmaes"},
       {"run", "backend", &s.run.backend, "sim | can"},
       {"run", "iterations", &s.run.iterations, "policy updates"},
       {"run", "rollouts_per_iteration", &s.run.rollouts_per_iteration, "H (CMA-ES: lambda)"},
@@ -45,7 +47,7 @@ std::vector<Field> fields(Settings& s) {
       {"learner", "variance_floor", &s.learner.variance_floor, "lower bound of every variance"},
       {"learner", "variance_ceiling", &s.learner.variance_ceiling, "upper bound of every variance"},
       {"learner", "em_iterations", &s.learner.em_iterations, "inner EM sweeps per update (PePPcEr)"},
-      {"learner", "residual_mean", &s.learner.residual_mean, "new | old: mean of the W/variance residuals (M after eq. 19, or the sampling M)"},
+      {"learner", "residual_mean", &s.learner.residual_mean, "new (= updated) | old (= sampling): mean of the W/variance residuals (M after eq. 19, or the sampling M)"},
       {"learner", "guard_fraction", &s.learner.guard_fraction, "back to the best evaluated policy when an evaluation returns < this x the best (0 = off)"},
       {"learner", "cmaes_sigma0", &s.learner.cmaes_sigma0, "CMA-ES initial step size"},
       {"learner", "cmaes_separable", &s.learner.cmaes_separable, "separable (diagonal) CMA-ES"},
@@ -65,7 +67,6 @@ std::vector<Field> fields(Settings& s) {
       {"nao", "gamma", &s.nao.gamma, "reward weight of the left foot height (<= 0: task default)"},
       {"nao", "filmstrip", &s.nao.filmstrip, "PNG filmstrip of the final mean policy (\"\" = none)"},
       {"nao", "filmstrip_mode", &s.nao.filmstrip_mode, "headless | visualizer"},
-      {"nao", "plant_bus", &s.nao.plant_bus, "apps (futex lockstep) | sim (sim::PlantBus)"},
       {"can", "interface", &s.can.interface, "SocketCAN interface"},
       {"can", "first_node_id", &s.can.first_node_id, "CAN node id of joint 0"},
       {"can", "kp", &s.can.kp, "MIT kp sent with every command [N m/rad]"},
@@ -166,6 +167,10 @@ Settings parse_settings(const std::string& toml_text, const std::string& origin,
 }
 
 Settings load_settings_file(const std::filesystem::path& path, Settings base) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw SettingsError(path.string() + ": is a directory, not a settings file");
+  if (!std::filesystem::is_regular_file(path, ec)) throw SettingsError(path.string() + ": no such settings file");
   toml::table root;
   try {
     root = toml::parse_file(path.string());
@@ -234,7 +239,7 @@ void apply_override(Settings& s, const std::string& assignment) {
 void validate(const Settings& s) {
   require_choice("run.task", s.run.task, "arm-ik", "nao-stand");
   require_choice("run.algorithm", s.run.algorithm, "peppcer", "peppcer-diag", "power",
-                 "power-adaptive", "cmaes");
+                 "power-adaptive", "power-adaptive-joint", "cmaes");
   require_choice("run.backend", s.run.backend, "sim", "can");
   require(s.run.iterations >= 1, "setting run.iterations must be >= 1");
   require(s.run.rollouts_per_iteration >= 2, "setting run.rollouts_per_iteration must be >= 2");
@@ -252,23 +257,43 @@ void validate(const Settings& s) {
   require(s.learner.importance_best_k >= 0, "setting learner.importance_best_k must be >= 0");
   require(s.learner.variance_floor > 0.0 && s.learner.variance_ceiling >= s.learner.variance_floor,
           "settings learner.variance_floor/_ceiling need 0 < floor <= ceiling");
-  require(s.learner.em_iterations >= 1, "setting learner.em_iterations must be >= 1");
-  require_choice("learner.residual_mean", s.learner.residual_mean, "new", "old");
+  require(s.learner.em_iterations >= 1 && s.learner.em_iterations <= 1000, "setting learner.em_iterations must be in 1..1000");
+  require_choice("learner.residual_mean", s.learner.residual_mean, "new", "old", "updated", "sampling");
   require(s.learner.guard_fraction >= 0.0 && s.learner.guard_fraction <= 1.0,
           "setting learner.guard_fraction must be in [0, 1]");
-  require(s.learner.cmaes_sigma0 > 0.0, "setting learner.cmaes_sigma0 must be > 0");
-  require(s.rt.control_rate_hz > 0.0 && s.rt.control_rate_hz <= 10000.0,
-          "setting rt.control_rate_hz must be in (0, 10000]");
+  // Only the reward-weighted learners (PePPcEr, PoWER with per-joint variances) have a guard; the
+  // others would ignore it silently.
+  const std::string& a = s.run.algorithm;
+  require(s.learner.guard_fraction == 0.0 || a == "peppcer" || a == "peppcer-diag" || a == "power" ||
+              a == "power-adaptive-joint",
+          "setting learner.guard_fraction > 0 needs run.algorithm peppcer, peppcer-diag, power or "
+          "power-adaptive-joint (" + s.run.algorithm + " has no guard)");
+  require(s.learner.cmaes_sigma0 > 0.0 && std::isfinite(s.learner.cmaes_sigma0), "setting learner.cmaes_sigma0 must be > 0");
+  require(std::isfinite(s.learner.beta) && std::isfinite(s.learner.variance_floor) &&
+              !std::isnan(s.learner.variance_ceiling),
+          "settings learner.beta and learner.variance_floor must be finite, learner.variance_ceiling not NaN");
+  {
+    const int joints = s.run.task == "arm-ik" ? s.arm.joints : 25;
+    require(s.run.algorithm.rfind("peppcer", 0) != 0 || s.policy.latent <= joints,
+            "setting policy.latent must be at most the task's joints (" + std::to_string(joints) + ")");
+  }
+  // From 1 Hz (a deadline of one period must fit int64 ns, the histograms need whole µs) to 10 kHz.
+  require(s.rt.control_rate_hz >= 1.0 && s.rt.control_rate_hz <= 10000.0,
+          "setting rt.control_rate_hz must be in [1, 10000]");
   require_choice("rt.clock", s.rt.clock, "virtual", "steady");
   require(s.rt.fifo_priority >= 0 && s.rt.fifo_priority <= 99, "setting rt.fifo_priority must be in 0..99");
-  require(s.rt.bus_timeout_s > 0.0, "setting rt.bus_timeout_s must be > 0");
+  require(s.rt.bus_timeout_s > 0.0 && s.rt.bus_timeout_s <= 60.0, "setting rt.bus_timeout_s must be in (0, 60]");
   require(s.rt.read_budget_fraction > 0.0 && s.rt.read_budget_fraction < 1.0,
           "setting rt.read_budget_fraction must be in (0, 1)");
   require(s.arm.joints >= 2 && s.arm.joints <= 32, "setting arm.joints must be in 2..32");
   require(s.arm.steps >= 2 && s.arm.steps <= 512, "setting arm.steps must be in 2..512");
-  require(s.nao.episode_s > 0.0, "setting nao.episode_s must be > 0");
+  require(s.nao.episode_s > 0.0 && std::isfinite(s.nao.episode_s), "setting nao.episode_s must be > 0");
+  require(s.run.task != "nao-stand" || s.nao.episode_s * s.rt.control_rate_hz <= 512.0 + 1e-9,
+          "settings nao.episode_s x rt.control_rate_hz must be at most 512 steps (the executor's capacity)");
+  require(std::isfinite(s.nao.alpha) && std::isfinite(s.nao.beta) && std::isfinite(s.nao.gamma) &&
+              std::isfinite(s.nao.right_foot_max_m),
+          "settings nao.alpha, nao.beta, nao.gamma and nao.right_foot_max_m must be finite (<= 0: the task's default)");
   require_choice("nao.filmstrip_mode", s.nao.filmstrip_mode, "headless", "visualizer");
-  require_choice("nao.plant_bus", s.nao.plant_bus, "apps", "sim");
   require(s.can.first_node_id >= 1 && s.can.first_node_id <= 255, "setting can.first_node_id must be in 1..255");
   require(s.can.kp >= 0.0 && s.can.kd >= 0.0, "settings can.kp and can.kd must be >= 0");
   require(s.can.velocity_max_rad_s > 0.0, "setting can.velocity_max_rad_s must be > 0");

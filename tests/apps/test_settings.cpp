@@ -123,7 +123,7 @@ TEST(Settings, TheIssue10LearnerSettingsAreCheckedAndReachTheLearner) {
   EXPECT_NE(error_of([&] { validate(s); }).find("learner.transform"), std::string::npos);
   // The defaults keep the earlier behaviour; the settings reach the learner's options.
   s = Settings{};
-  const TaskShape shape = task_shape(s);
+  const lsps::learner::TaskShape shape = task_shape(s);
   auto as_rw = [](const std::unique_ptr<lsps::learner::Learner>& l) {
     return dynamic_cast<const lsps::learner::RewardWeightedLearner&>(*l).common_options();
   };
@@ -145,4 +145,21 @@ TEST(Settings, TheIssue10LearnerSettingsAreCheckedAndReachTheLearner) {
   EXPECT_EQ(back.learner.residual_mean, "old");
   EXPECT_EQ(back.learner.guard_fraction, 0.5);
   EXPECT_EQ(back.learner.rank_mu, 4);
+  // The other spelling of each residual mean (issue10-ard's) is the same learner option.
+  apply_override(s, "learner.residual_mean=updated");
+  validate(s);
+  EXPECT_EQ(as_rw(make_learner(s, shape)).residual_mean, lsps::learner::ResidualMean::kUpdated);
+  apply_override(s, "learner.residual_mean=sampling");
+  validate(s);
+  EXPECT_EQ(as_rw(make_learner(s, shape)).residual_mean, lsps::learner::ResidualMean::kSampling);
+  EXPECT_EQ(parse_settings(to_toml(s), "settings.toml").learner.residual_mean, "sampling");
+  // The guard is refused for the learners without one (it would be ignored), kept for the others.
+  for (const char* a : {"peppcer-diag", "power", "power-adaptive-joint"}) {
+    s.run.algorithm = a;
+    EXPECT_NO_THROW(validate(s)) << a;
+  }
+  for (const char* a : {"power-adaptive", "cmaes"}) {
+    s.run.algorithm = a;
+    EXPECT_NE(error_of([&] { validate(s); }).find("learner.guard_fraction"), std::string::npos) << a;
+  }
 }

@@ -7,15 +7,19 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
-#include "lsps/apps/atomic_file.hpp"
+#include "lsps/learner/store/atomic_file.hpp"
 #include "lsps/apps/commands.hpp"
-#include "lsps/apps/policy_file.hpp"
-#include "lsps/apps/rollout_log.hpp"
+#include "lsps/learner/store/policy_file.hpp"
+#include "lsps/learner/store/rollout_log.hpp"
+#include "lsps/learner/store/run_folder.hpp"
 #include "lsps/apps/train.hpp"
 
 namespace fs = std::filesystem;
 using namespace lsps::apps;
+using namespace lsps::learner;
+using namespace lsps::learner::store;
 
 namespace {
 
@@ -63,27 +67,31 @@ std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
 // A bus that never answers.
 class SilentBus final : public lsps::hal::JointBus {
  public:
-  int joints() const noexcept override { return 10; }
+  explicit SilentBus(int joints) : joints_(joints) {}
+  int joints() const noexcept override { return joints_; }
   lsps::hal::BusStatus write(const lsps::hal::JointCommand&) noexcept override { return lsps::hal::BusStatus::kOk; }
   lsps::hal::BusStatus read(lsps::hal::JointState&, std::int64_t) noexcept override {
     return lsps::hal::BusStatus::kTimeout;
   }
+
+ private:
+  int joints_;
 };
 
 // Wraps the arm task: every 4th episode's reward at step 7 is NaN (as a broken sensor would give).
-class NanEveryFourth final : public RtTask {
+class NanEveryFourth final : public lsps::hal::ControlTask {
  public:
-  explicit NanEveryFourth(std::unique_ptr<RtTask> inner) : inner_(std::move(inner)) {}
-  double step_reward(int t, const JointVector& c, const JointVector& m) noexcept override {
+  explicit NanEveryFourth(std::shared_ptr<lsps::hal::ControlTask> inner) : inner_(std::move(inner)) {}
+  double step_reward(int t, const lsps::hal::JointVector& c, const lsps::hal::JointVector& m) noexcept override {
     if (t == 0) ++episode_;
     const double r = inner_->step_reward(t, c, m);
     return (episode_ % 4 == 2 && t == 7) ? std::nan("") : r;
   }
-  double terminal_reward(const JointVector& q) noexcept override { return inner_->terminal_reward(q); }
+  double terminal_reward(const lsps::hal::JointVector& q) noexcept override { return inner_->terminal_reward(q); }
   int episode_metrics(double* out, int n) noexcept override { return inner_->episode_metrics(out, n); }
 
  private:
-  std::unique_ptr<RtTask> inner_;
+  std::shared_ptr<lsps::hal::ControlTask> inner_;
   int episode_ = 0;
 };
 
@@ -143,7 +151,7 @@ TEST(Train, ArmIkLearnsThroughTheRtAndLearnerThreadsWithoutRtAllocations) {
 }
 
 TEST(Train, EveryAlgorithmRunsToTheEnd) {
-  for (const std::string a : {"peppcer", "peppcer-diag", "power", "power-adaptive", "cmaes"}) {
+  for (const std::string a : {"peppcer", "peppcer-diag", "power", "power-adaptive", "power-adaptive-joint", "cmaes"}) {
     SCOPED_TRACE(a);
     const fs::path dir = fresh_dir("algo_" + a);
     TrainOptions o;
@@ -167,8 +175,8 @@ TEST(Train, NanRewardsAreRejectedAndCountedAndThePolicyStays) {
   o.settings.run.iterations = 4;
   o.quiet = true;
   o.rig_factory = [](const Settings& s) {
-    TaskRig rig = make_arm_rig(s);
-    rig.task = std::make_unique<NanEveryFourth>(std::move(rig.task));
+    Rig rig = make_arm_rig(s);
+    rig.task = std::make_shared<NanEveryFourth>(std::move(rig.task));
     return rig;
   };
   const RunSummary sum = train(o);
@@ -188,11 +196,50 @@ TEST(Train, NanRewardsAreRejectedAndCountedAndThePolicyStays) {
   EXPECT_TRUE(read_policy_file(dir / "policy.lsps").policy.mean.allFinite());
 }
 
+TEST(Train, AGuardRejectionIsLoggedCountedAndTheRunEndsOnTheSavedPolicy) {
+  // learner.guard_fraction = 1 with large exploration steps: some updates make the mean policy
+  // worse; each rejection is a line in events.log and counted in summary.json, and policy.lsps is
+  // the policy the run ends with (a restore after the last update is saved as a new version).
+  const fs::path dir = fresh_dir("guard");
+  TrainOptions o;
+  o.settings = arm_settings(dir);
+  // The session test's small arm (tests/apps/test_session.cpp), whose unguarded run ends below its best.
+  o.settings.run.rollouts_per_iteration = 8;
+  o.settings.run.seed = 42;
+  o.settings.arm.joints = 6;
+  o.settings.arm.steps = 20;
+  o.settings.policy.features = 5;
+  o.settings.policy.latent = 2;
+  o.settings.learner.transform = "none";
+  o.settings.policy.initial_variance = 0.2;
+  o.settings.learner.guard_fraction = 1.0;
+  o.quiet = true;
+  const RunSummary sum = train(o);
+  EXPECT_TRUE(sum.finished);
+  EXPECT_EQ(sum.iterations_done, 12);
+  EXPECT_EQ(sum.counters.update_failures, 0u);
+  EXPECT_GT(sum.counters.guard_rejections, 0u);
+  const auto j = nlohmann::json::parse(read_whole_file(dir / "summary.json"));
+  EXPECT_EQ(j["learner"]["guard_rejections"].get<std::uint64_t>(), sum.counters.guard_rejections) << j.dump();
+  const std::string events = read_whole_file(dir / "events.log");
+  std::uint64_t lines = 0;
+  for (std::size_t at = events.find("guard: "); at != std::string::npos; at = events.find("guard: ", at + 1)) ++lines;
+  EXPECT_EQ(lines, sum.counters.guard_rejections);
+  const PolicyFile p = read_policy_file(dir / "policy.lsps");
+  EXPECT_GE(p.version, 12u);
+  EXPECT_EQ(read_whole_file(dir / "policy.lsps"), read_whole_file(policy_path(dir, p.version)));
+  // The curve's last row is the evaluation of that policy.
+  const auto rows = read_csv(dir / "curve.csv");
+  ASSERT_GE(rows.size(), 2u);
+  EXPECT_EQ(rows[0][2], "policy_version");
+  EXPECT_EQ(std::stoull(rows.back()[2]), p.version);
+}
+
 TEST(Train, ASilentBusAtStartIsAClearErrorWithExitCode3) {
   const fs::path dir = fresh_dir("silent");
   const RigFactory silent = [](const Settings& s) {
-    TaskRig rig = make_arm_rig(s);
-    rig.bus = std::make_unique<SilentBus>();
+    Rig rig = make_arm_rig(s);
+    rig.bus = std::make_shared<SilentBus>(rig.bus->joints());
     return rig;
   };
   TrainOptions o;
@@ -277,7 +324,9 @@ TEST(Train, AnExistingRunIsNeverOverwrittenAndPlayRunsItsPolicy) {
 }
 
 TEST(Train, TheOfflineUpdateReproducesTheOnlineUpdateExactly) {
-  for (const std::string a : {"peppcer", "power-adaptive"}) {
+  // power-adaptive-joint is the variant this test covered as "power-adaptive" before issue 10;
+  // power-adaptive (a variance per parameter) keeps state a policy file does not hold (refused).
+  for (const std::string a : {"peppcer", "power-adaptive-joint"}) {
     SCOPED_TRACE(a);
     const fs::path dir = fresh_dir("offline_" + a);
     TrainOptions o;

@@ -6,7 +6,8 @@
 #include <string>
 
 #include "lsps/apps/rig.hpp"
-#include "lsps/apps/run_summary.hpp"
+#include "lsps/run/play.hpp"
+#include "lsps/run/summary.hpp"
 #include "lsps/apps/settings.hpp"
 
 namespace lsps::apps {
@@ -21,6 +22,7 @@ struct UpdateOptions {
 struct UpdateReport {
   int rollouts_used = 0;
   int rollouts_skipped = 0;  // other versions, evaluations, rejected
+  int damaged_regions = 0;   // stretches of the log that were damaged (each costs its record only)
   double mean_return = 0.0;
   std::uint64_t new_version = 0;
 };
@@ -32,12 +34,9 @@ struct PlayOptions {
   int episodes = 1;
   std::string filmstrip;  // "": none
   RigFactory rig_factory; // empty: make_rig
+  double timeout_s_per_episode = 60.0;  // no episode finished within this: the bus is dead, play stops
 };
-struct PlayReport {
-  std::vector<double> returns;
-  std::vector<std::pair<std::string, double>> metrics;  // of the last episode
-  RtReport rt;
-};
+using run::PlayReport;
 PlayReport play(const PlayOptions& o);  // throws CommandError
 
 // The lsps command line (main() calls this; tests call it with their own rig factory).

@@ -13,7 +13,7 @@ namespace lsps::apps {
 
 struct RunSettings {
   std::string task = "arm-ik";        // arm-ik | nao-stand
-  std::string algorithm = "peppcer";  // peppcer | peppcer-diag | power | power-adaptive | cmaes
+  std::string algorithm = "peppcer";  // peppcer | peppcer-diag | power | power-adaptive | power-adaptive-joint | cmaes
   std::string backend = "sim";        // sim (in-process plant) | can (SocketCAN, drive emulator or drives)
   int iterations = 100;               // policy updates
   int rollouts_per_iteration = 30;    // H (CMA-ES: lambda)
@@ -39,11 +39,13 @@ struct LearnerSettings {
   double variance_floor = 1e-8;
   double variance_ceiling = 1.0;
   int em_iterations = 1;
-  // The mean the W/σ² steps take residuals about: "new" (M after eq. 19, the ECM order) or "old"
-  // (the M the rollouts were sampled around: Algorithm 1's θ_old, PoWER's ε = Θ − M_old).
+  // The mean the W/σ² steps take residuals about: "new" or "updated" (M after eq. 19, the ECM
+  // order) or "old" or "sampling" (the M the rollouts were sampled around: Algorithm 1's θ_old,
+  // PoWER's ε = Θ − M_old). Both spellings of each value mean the same learner option.
   std::string residual_mean = "new";
   // Guard (0 = off): an evaluation below guard_fraction × the best evaluated return so far sends the
-  // learner back to that best policy (counted, logged in events.log); PePPcEr and PoWER only.
+  // learner back to that best policy (counted, logged in events.log); peppcer, peppcer-diag, power and
+  // power-adaptive-joint only (validate() refuses it for the others, which have no guard).
   double guard_fraction = 0.0;
   double cmaes_sigma0 = 0.1;
   bool cmaes_separable = false;
@@ -72,7 +74,6 @@ struct NaoSettings {
   double right_foot_max_m = 0.0;  // clip of the right-foot clearance in the reward (<= 0: task default)
   std::string filmstrip = "";  // "": none; else a PNG written after training (mean policy)
   std::string filmstrip_mode = "headless";  // headless (gnuplot stick figures) | visualizer (Simbody, Xvfb)
-  std::string plant_bus = "apps";  // apps (futex lockstep mailboxes) | sim (sim::PlantBus)
 };
 
 struct CanSettings {
