@@ -24,6 +24,8 @@ RewardWeightedLearner::RewardWeightedLearner(Eigen::MatrixXd features, LatentPol
     throw std::invalid_argument("need 0 < variance_floor <= variance_ceiling");
   if (!(options_.ridge_relative >= 0.0)) throw std::invalid_argument("ridge_relative must be >= 0");
   if (options_.rollouts_per_update < 1) throw std::invalid_argument("rollouts_per_update must be >= 1");
+  if (!(options_.guard_fraction >= 0.0 && options_.guard_fraction <= 1.0))
+    throw std::invalid_argument("guard_fraction must be in [0, 1]");
   const rt::PolicySize size{policy_.joints(), policy_.features(), policy_.latent()};
   if (const rt::Status st = rt::check_size<Cap>(size); !rt::ok(st))
     throw std::invalid_argument(std::string("policy size: ") + rt::to_string(st));
@@ -100,14 +102,18 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
   WeightedActions data;
   std::vector<const Rollout*> valid;
   int rejected = 0;
-  Result prepared = prepare_weighted_actions(batch, features_, policy_.joints(), memory_,
+  // A rejected policy (guard): this update starts from the best evaluated policy and the
+  // importance-sampling memory it had; the memory since then produced the rejected average.
+  Result prepared = prepare_weighted_actions(batch, features_, policy_.joints(),
+                                             restore_pending_ ? best_memory_ : memory_,
                                              options_.weighting, data, valid, rejected);
   if (!prepared) {
     prepared.rejected_rollouts = rejected;
     return prepared;
   }
   LatentPolicy next;
-  Result stepped = step(data, policy_, next);
+  // A rejected policy (guard): this update starts from the best evaluated one instead.
+  Result stepped = step(data, restore_pending_ ? best_policy_ : policy_, next);
   if (stepped) {
     limit_variance(next.variance);
     stepped = validate(next);
@@ -116,13 +122,44 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
     stepped.rejected_rollouts = rejected;
     return stepped;  // policy_ untouched
   }
+  if (restore_pending_) restore_best();
   policy_ = std::move(next);
   memory_.commit(valid);
   ++version_;
+  at_best_ = false;
   refresh_rt_policy();
   Result done = Result::success();
   done.rejected_rollouts = rejected;
   return done;
+}
+
+void RewardWeightedLearner::restore_best() {
+  policy_ = best_policy_;
+  memory_ = best_memory_;
+  at_best_ = true;
+  restore_pending_ = false;
+  ++guard_restores_;
+}
+
+bool RewardWeightedLearner::observe_evaluation(double eval_return, bool now) {
+  if (!(options_.guard_fraction > 0.0) || !std::isfinite(eval_return)) return false;
+  if (!has_best_ || eval_return >= best_eval_return_ || at_best_) {
+    has_best_ = true;
+    at_best_ = true;
+    restore_pending_ = false;
+    best_eval_return_ = eval_return;
+    best_policy_ = policy_;
+    best_memory_ = memory_;
+    return false;
+  }
+  if (eval_return >= options_.guard_fraction * best_eval_return_) return false;
+  restore_pending_ = true;
+  if (now) {
+    restore_best();
+    ++version_;
+    refresh_rt_policy();
+  }
+  return true;
 }
 
 }  // namespace lsps::learner

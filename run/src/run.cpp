@@ -260,6 +260,11 @@ bool Run::learner_poll() {
         s.events->line(ev.message);
         s.progress->message("lsps: " + ev.message);
       }
+      if (ev.guard_rejected) {
+        if (ev.guard_restored) s.save_policy();
+        s.events->line(ev.message);
+        s.progress->message("lsps: " + ev.message);
+      }
       if (ev.updated) {
         s.log->sync();
         if (ev.update_ok) {

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "lsps/learner/store/atomic_file.hpp"
 #include "lsps/apps/commands.hpp"
@@ -193,6 +194,45 @@ TEST(Train, NanRewardsAreRejectedAndCountedAndThePolicyStays) {
   EXPECT_NE(read_whole_file(dir / "events.log").find("non-finite reward"), std::string::npos);
   // The policies stayed finite.
   EXPECT_TRUE(read_policy_file(dir / "policy.lsps").policy.mean.allFinite());
+}
+
+TEST(Train, AGuardRejectionIsLoggedCountedAndTheRunEndsOnTheSavedPolicy) {
+  // learner.guard_fraction = 1 with large exploration steps: some updates make the mean policy
+  // worse; each rejection is a line in events.log and counted in summary.json, and policy.lsps is
+  // the policy the run ends with (a restore after the last update is saved as a new version).
+  const fs::path dir = fresh_dir("guard");
+  TrainOptions o;
+  o.settings = arm_settings(dir);
+  // The session test's small arm (tests/apps/test_session.cpp), whose unguarded run ends below its best.
+  o.settings.run.rollouts_per_iteration = 8;
+  o.settings.run.seed = 42;
+  o.settings.arm.joints = 6;
+  o.settings.arm.steps = 20;
+  o.settings.policy.features = 5;
+  o.settings.policy.latent = 2;
+  o.settings.learner.transform = "none";
+  o.settings.policy.initial_variance = 0.2;
+  o.settings.learner.guard_fraction = 1.0;
+  o.quiet = true;
+  const RunSummary sum = train(o);
+  EXPECT_TRUE(sum.finished);
+  EXPECT_EQ(sum.iterations_done, 12);
+  EXPECT_EQ(sum.counters.update_failures, 0u);
+  EXPECT_GT(sum.counters.guard_rejections, 0u);
+  const auto j = nlohmann::json::parse(read_whole_file(dir / "summary.json"));
+  EXPECT_EQ(j["learner"]["guard_rejections"].get<std::uint64_t>(), sum.counters.guard_rejections) << j.dump();
+  const std::string events = read_whole_file(dir / "events.log");
+  std::uint64_t lines = 0;
+  for (std::size_t at = events.find("guard: "); at != std::string::npos; at = events.find("guard: ", at + 1)) ++lines;
+  EXPECT_EQ(lines, sum.counters.guard_rejections);
+  const PolicyFile p = read_policy_file(dir / "policy.lsps");
+  EXPECT_GE(p.version, 12u);
+  EXPECT_EQ(read_whole_file(dir / "policy.lsps"), read_whole_file(policy_path(dir, p.version)));
+  // The curve's last row is the evaluation of that policy.
+  const auto rows = read_csv(dir / "curve.csv");
+  ASSERT_GE(rows.size(), 2u);
+  EXPECT_EQ(rows[0][2], "policy_version");
+  EXPECT_EQ(std::stoull(rows.back()[2]), p.version);
 }
 
 TEST(Train, ASilentBusAtStartIsAClearErrorWithExitCode3) {

@@ -38,8 +38,20 @@ class Learner {
 
   virtual std::string name() const = 0;
 
-  // Number of successful updates so far.
+  // Number of policy changes so far: successful updates (and guard restores, below).
   virtual std::uint64_t version() const = 0;
+
+  // The return of a noise-free evaluation of the current mean policy (Θ = mean_theta()). A learner
+  // with a guard against updates that make the mean policy worse answers true when it rejects this
+  // policy: the next update() then starts from the best policy it has seen evaluated instead (the
+  // rollouts already sampled around the rejected one still count). With `now` the learner goes back
+  // at once (the version advances): for the end of a run, when no update follows. Deferring to the
+  // update keeps the policy fixed while a batch is sampled, however far sampling runs ahead.
+  virtual bool observe_evaluation(double eval_return, bool now) {
+    (void)eval_return;
+    (void)now;
+    return false;
+  }
 };
 
 }  // namespace lsps::learner

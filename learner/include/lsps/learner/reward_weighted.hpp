@@ -27,6 +27,13 @@ struct RewardWeightedOptions {
   double variance_ceiling = std::numeric_limits<double>::infinity();  // nor above (blow-up)
   double ridge_relative = 1e-9;   // mean step ridge, relative to tr(Σ q φφᵀ/φᵀφ)/P
   int rollouts_per_update = 30;
+  // Guard against an update that makes the mean policy worse (0 = off): when an evaluation returns
+  // less than guard_fraction × the best evaluated return so far, the next update starts from that
+  // best policy (M, W, Ψ) and the importance-sampling memory it had, instead of the rejected one:
+  // the elites kept since produced the rejected average, and would produce it again. One bad EM
+  // step (weights on rollouts whose average falls: balance is a narrow ridge) then costs one batch
+  // instead of the rest of the run.
+  double guard_fraction = 0.0;
 };
 
 class RewardWeightedLearner : public Learner {
@@ -40,6 +47,8 @@ class RewardWeightedLearner : public Learner {
   Eigen::MatrixXd mean_theta() const override { return policy_.mean; }
   int rollouts_per_update() const override { return options_.rollouts_per_update; }
   std::uint64_t version() const override { return version_; }
+  bool observe_evaluation(double eval_return, bool now) override;
+  std::uint64_t guard_restores() const { return guard_restores_; }
 
   const LatentPolicy& policy() const { return policy_; }
   const Eigen::MatrixXd& features() const { return features_; }
@@ -60,6 +69,18 @@ class RewardWeightedLearner : public Learner {
   rt::PolicyParams<Cap> rt_policy_;
   std::uint64_t version_ = 0;
   std::uint64_t next_episode_id_ = 1;
+  // The guard's record: the best evaluated policy and its return; at_best_ while the policy in force
+  // is that one (recorded or restored, no update since), so that a lower re-measurement of it (noise
+  // on a robot) lowers the record instead of rejecting the same policy; restore_pending_ after a
+  // rejection until the next successful update (or an immediate restore).
+  void restore_best();
+  bool has_best_ = false;
+  bool at_best_ = false;
+  bool restore_pending_ = false;
+  double best_eval_return_ = 0.0;
+  LatentPolicy best_policy_;
+  EliteMemory best_memory_;
+  std::uint64_t guard_restores_ = 0;
 };
 
 // Turns a batch into the weighted data of one update: drops aborted rollouts (counted in
