@@ -2,6 +2,7 @@
 add_library(lsps_learner STATIC
   src/weighting.cpp
   src/em_steps.cpp
+  src/ard.cpp
   src/reward_weighted.cpp
   src/peppcer.cpp
   src/power.cpp

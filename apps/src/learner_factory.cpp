@@ -18,6 +18,9 @@ learner::RewardWeightedOptions common_options(const Settings& s) {
   o.weighting.importance_best_k = s.learner.importance_best_k;
   o.variance_floor = s.learner.variance_floor;
   o.variance_ceiling = s.learner.variance_ceiling;
+  o.residual_mean = s.learner.residual_mean == "sampling" ? learner::ResidualMean::kSampling
+                                                          : learner::ResidualMean::kUpdated;
+  o.ridge_relative = s.learner.mean_ridge;
   o.rollouts_per_update = s.run.rollouts_per_iteration;
   return o;
 }
@@ -41,6 +44,8 @@ std::unique_ptr<learner::Learner> make_learner(const Settings& s, const TaskShap
     o.common = common_options(s);
     o.noise = a == "peppcer" ? learner::NoiseModel::kIsotropic : learner::NoiseModel::kDiagonal;
     o.em_iterations = s.learner.em_iterations;
+    o.ard.enabled = s.learner.ard;
+    o.ard.prune_precision = s.learner.ard_prune;
     learner::LatentPolicy init =
         start ? *start
               : learner::random_initial_policy(mean0, s.policy.latent, s.policy.initial_variance,

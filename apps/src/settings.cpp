@@ -44,6 +44,10 @@ std::vector<Field> fields(Settings& s) {
       {"learner", "variance_floor", &s.learner.variance_floor, "lower bound of every variance"},
       {"learner", "variance_ceiling", &s.learner.variance_ceiling, "upper bound of every variance"},
       {"learner", "em_iterations", &s.learner.em_iterations, "inner EM sweeps per update (PePPcEr)"},
+      {"learner", "residual_mean", &s.learner.residual_mean, "W/variance residuals about: updated (M_new, ECM) | sampling (M_old, Algorithm 1)"},
+      {"learner", "mean_ridge", &s.learner.mean_ridge, "eq. 19 ridge / (tr/P) (0 = only if ill-conditioned)"},
+      {"learner", "ard", &s.learner.ard, "PePPcEr: ARD prior prunes latent directions (start at policy.latent = n_max)"},
+      {"learner", "ard_prune", &s.learner.ard_prune, "ARD: prune when alpha_k * mean variance exceeds this"},
       {"learner", "cmaes_sigma0", &s.learner.cmaes_sigma0, "CMA-ES initial step size"},
       {"learner", "cmaes_separable", &s.learner.cmaes_separable, "separable (diagonal) CMA-ES"},
       {"rt", "control_rate_hz", &s.rt.control_rate_hz, "control rate"},
@@ -249,6 +253,10 @@ void validate(const Settings& s) {
   require(s.learner.variance_floor > 0.0 && s.learner.variance_ceiling >= s.learner.variance_floor,
           "settings learner.variance_floor/_ceiling need 0 < floor <= ceiling");
   require(s.learner.em_iterations >= 1, "setting learner.em_iterations must be >= 1");
+  require_choice("learner.residual_mean", s.learner.residual_mean, "updated", "sampling");
+  require(s.learner.mean_ridge >= 0.0 && std::isfinite(s.learner.mean_ridge),
+          "setting learner.mean_ridge must be >= 0");
+  require(s.learner.ard_prune > 1.0 && std::isfinite(s.learner.ard_prune), "setting learner.ard_prune must be > 1");
   require(s.learner.cmaes_sigma0 > 0.0, "setting learner.cmaes_sigma0 must be > 0");
   require(s.rt.control_rate_hz > 0.0 && s.rt.control_rate_hz <= 10000.0,
           "setting rt.control_rate_hz must be in (0, 10000]");

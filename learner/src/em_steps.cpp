@@ -141,14 +141,23 @@ PosteriorMoments posterior_moments(const LatentPolicy& policy, NoiseModel noise,
   return out;
 }
 
-Result update_projection_and_variance(const WeightedActions& d, NoiseModel noise,
-                                      const LatentPolicy& current, LatentPolicy& next) {
+namespace {
+
+Result projection_and_variance(const WeightedActions& d, NoiseModel noise, const LatentPolicy& current,
+                               const ArdPrior* prior, LatentPolicy& next) {
   if (Result r = validate(d); !r) return r;
   if (Result r = validate(current); !r) return r;
   const Eigen::Index joints = current.mean.rows();
   const Eigen::Index n = current.projection.cols();
   if (d.actions.front().rows() != joints || d.features.rows() != current.mean.cols())
     return Result::failure("projection step: data and policy sizes differ");
+  if (prior != nullptr) {
+    if (prior->precision.size() != n) return Result::failure("ARD: one precision per column of W needed");
+    if ((prior->precision.array().isNaN()).any() || (prior->precision.array() <= 0.0).any())
+      return Result::failure("ARD: precisions must be > 0");
+    if (!(prior->data_count > 0.0) || !std::isfinite(prior->data_count))
+      return Result::failure("ARD: data count must be > 0");
+  }
   Gain g;
   if (n > 0 && !posterior_gain(current, noise, g))
     return Result::failure("E-step: singular posterior system");
@@ -178,9 +187,40 @@ Result update_projection_and_variance(const WeightedActions& d, NoiseModel noise
   if (n > 0) {
     k = s_zz + sum_q * g.cov_unit;
     k = 0.5 * (k + k.transpose());
-    Eigen::LLT<Eigen::MatrixXd> llt(k);
-    if (llt.info() != Eigen::Success) return Result::failure("W step: singular system");
-    next.projection = llt.solve(s_rz.transpose()).transpose();  // eq. 21
+    if (prior == nullptr) {
+      Eigen::LLT<Eigen::MatrixXd> llt(k);
+      if (llt.info() != Eigen::Success) return Result::failure("W step: singular system");
+      next.projection = llt.solve(s_rz.transpose()).transpose();  // eq. 21
+    } else {
+      // MAP W step (ard.hpp): row j = S_rz,j (K + ρ Ψ_jj A)⁻¹ over the active columns; a pruned
+      // column (α = ∞) is 0. Ψ is the current one: a conditional maximisation (ECM), so the
+      // penalised bound still never decreases.
+      std::vector<Eigen::Index> active;
+      for (Eigen::Index c = 0; c < n; ++c)
+        if (std::isfinite(prior->precision(c))) active.push_back(c);
+      const Eigen::Index m = static_cast<Eigen::Index>(active.size());
+      Eigen::MatrixXd k_act(m, m), s_act(joints, m);
+      Eigen::VectorXd alpha_act(m);
+      for (Eigen::Index a = 0; a < m; ++a) {
+        alpha_act(a) = prior->precision(active[static_cast<std::size_t>(a)]);
+        s_act.col(a) = s_rz.col(active[static_cast<std::size_t>(a)]);
+        for (Eigen::Index b = 0; b < m; ++b)
+          k_act(a, b) = k(active[static_cast<std::size_t>(a)], active[static_cast<std::size_t>(b)]);
+      }
+      const double rho = sum_q / prior->data_count;
+      const double sigma2 = current.variance.mean();
+      next.projection = Eigen::MatrixXd::Zero(joints, n);
+      Eigen::MatrixXd normal;
+      for (Eigen::Index j = 0; j < joints && m > 0; ++j) {
+        const double psi_j = noise == NoiseModel::kIsotropic ? sigma2 : current.variance(j);
+        normal = k_act;
+        normal.diagonal() += rho * psi_j * alpha_act;
+        Eigen::LLT<Eigen::MatrixXd> llt(normal);
+        if (llt.info() != Eigen::Success) return Result::failure("W step: singular system");
+        const Eigen::VectorXd row = llt.solve(s_act.row(j).transpose());
+        for (Eigen::Index a = 0; a < m; ++a) next.projection(j, active[static_cast<std::size_t>(a)]) = row(a);
+      }
+    }
     if (!finite(next.projection)) return Result::failure("W step: non-finite result");
   } else {
     next.projection.resize(joints, 0);
@@ -199,6 +239,19 @@ Result update_projection_and_variance(const WeightedActions& d, NoiseModel noise
   psi = psi.cwiseMax(0.0);
   next.variance = std::move(psi);
   return Result::success();
+}
+
+}  // namespace
+
+Result update_projection_and_variance(const WeightedActions& d, NoiseModel noise,
+                                      const LatentPolicy& current, LatentPolicy& next) {
+  return projection_and_variance(d, noise, current, nullptr, next);
+}
+
+Result update_projection_and_variance(const WeightedActions& d, NoiseModel noise,
+                                      const LatentPolicy& current, const ArdPrior& prior,
+                                      LatentPolicy& next) {
+  return projection_and_variance(d, noise, current, &prior, next);
 }
 
 double weighted_log_likelihood(const WeightedActions& d, const LatentPolicy& p) {

@@ -10,13 +10,16 @@ Peppcer::Peppcer(Eigen::MatrixXd features, LatentPolicy initial, PeppcerOptions 
     : RewardWeightedLearner(std::move(features), std::move(initial), options.common),
       options_(options) {
   if (policy().latent() < 1) throw std::invalid_argument("PePPcEr needs at least one latent dimension");
-  if (policy().projection.isZero(0.0))
+  if (policy().projection.isZero(0.0) && !options_.ard.enabled)
     throw std::invalid_argument("PePPcEr: W = 0 is a fixed point of the EM; initialise W randomly");
   if (options_.em_iterations < 1) throw std::invalid_argument("em_iterations must be >= 1");
+  if (options_.ard.enabled && !(options_.ard.prune_precision > 1.0))
+    throw std::invalid_argument("ARD prune_precision must be > 1");
 }
 
 std::string Peppcer::name() const {
-  return options_.noise == NoiseModel::kIsotropic ? "PePPcEr (isotropic)" : "PePPcEr (diagonal)";
+  const std::string ard = options_.ard.enabled ? ", ARD" : "";
+  return options_.noise == NoiseModel::kIsotropic ? "PePPcEr (isotropic" + ard + ")" : "PePPcEr (diagonal" + ard + ")";
 }
 
 Result Peppcer::step(const WeightedActions& data, const LatentPolicy& current, LatentPolicy& next) {
@@ -27,8 +30,18 @@ Result Peppcer::step(const WeightedActions& data, const LatentPolicy& current, L
   if (common_options().residual_mean == ResidualMean::kUpdated) work.mean = new_mean;
   for (int i = 0; i < options_.em_iterations; ++i) {
     LatentPolicy out;
-    if (Result r = update_projection_and_variance(data, options_.noise, work, out); !r) return r;
-    limit_variance(out.variance);
+    if (options_.ard.enabled) {
+      // α from the current W (α_k = D/‖w_k‖², the α step of the previous update), then the MAP
+      // W step and eq. 23; the new α is implied by the new W. Prune against the limited variance
+      // that the next episodes will explore with.
+      const ArdPrior prior{ard_precisions(work.projection), ard_data_count(data)};
+      if (Result r = update_projection_and_variance(data, options_.noise, work, prior, out); !r) return r;
+      limit_variance(out.variance);
+      ard_prune(out.projection, out.variance, options_.ard.prune_precision);
+    } else {
+      if (Result r = update_projection_and_variance(data, options_.noise, work, out); !r) return r;
+      limit_variance(out.variance);
+    }
     work = std::move(out);
   }
   work.mean = std::move(new_mean);

@@ -11,6 +11,7 @@
 #include "lsps/apps/atomic_file.hpp"
 #include "lsps/apps/commands.hpp"
 #include "lsps/apps/policy_file.hpp"
+#include "lsps/apps/rig.hpp"
 #include "lsps/apps/rollout_log.hpp"
 #include "lsps/apps/train.hpp"
 
@@ -300,6 +301,91 @@ TEST(Train, TheOfflineUpdateReproducesTheOnlineUpdateExactly) {
     // And it differs from the policy it started from (an update happened).
     EXPECT_GT((offline.policy.mean - read_policy_file(policy_path(dir, 2)).policy.mean).cwiseAbs().maxCoeff(), 0.0);
   }
+}
+
+// Algorithm 1 of the paper, written here from eqs. 15–17, 19, 21 and 23 with dense inverses: the
+// E-step and the W/σ² steps about the OLD mean (the one the batch was sampled around), weights
+// Q_t = Σ_{t' >= t} r_t' + r_{T+1} untransformed, no ridge, isotropic noise.
+lsps::learner::LatentPolicy algorithm1_reference(const lsps::learner::LatentPolicy& old, const Eigen::MatrixXd& phi,
+                                                 const std::vector<LoggedEpisode>& episodes) {
+  const Eigen::Index d = old.mean.rows(), p = old.mean.cols(), n = old.projection.cols();
+  const double sigma2 = old.variance(0);
+  const Eigen::MatrixXd& w = old.projection;
+  const Eigen::MatrixXd c = (sigma2 * Eigen::MatrixXd::Identity(n, n) + w.transpose() * w).inverse();
+  Eigen::MatrixXd a_num = Eigen::MatrixXd::Zero(d, p), a_den = Eigen::MatrixXd::Zero(p, p);
+  Eigen::MatrixXd w_num = Eigen::MatrixXd::Zero(d, n), w_den = Eigen::MatrixXd::Zero(n, n);
+  double q_sum = 0.0;
+  struct Term {
+    double q, s;
+    Eigen::VectorXd r, ey;
+    Eigen::MatrixXd eyy;
+  };
+  std::vector<Term> terms;
+  for (const LoggedEpisode& e : episodes) {
+    const Eigen::Index steps = e.rewards.size();
+    for (Eigen::Index t = 0; t < steps; ++t) {
+      double q = e.terminal_reward;
+      for (Eigen::Index u = t; u < steps; ++u) q += e.rewards(u);
+      const Eigen::VectorXd f = phi.col(t);
+      const double s = f.dot(f);
+      const Eigen::VectorXd a = e.actions.row(t).transpose();
+      a_num += q * a * f.transpose() / s;
+      a_den += q * f * f.transpose() / s;
+      Term term{q, s, a - old.mean * f, Eigen::VectorXd(), Eigen::MatrixXd()};
+      term.ey = c * w.transpose() * term.r;                                 // eq. 16
+      term.eyy = c * sigma2 * s + term.ey * term.ey.transpose();            // eq. 17
+      w_num += q * term.r * term.ey.transpose() / s;
+      w_den += q * term.eyy / s;
+      q_sum += q;
+      terms.push_back(term);
+    }
+  }
+  lsps::learner::LatentPolicy out;
+  out.mean = a_num * a_den.inverse();  // eq. 19
+  out.projection = w_num * w_den.inverse();  // eq. 21
+  double v = 0.0;
+  for (const Term& t : terms)
+    v += t.q / t.s *
+         (t.r.dot(t.r) - 2.0 * t.r.dot(out.projection * t.ey) + (t.eyy * out.projection.transpose() * out.projection).trace());
+  out.variance = Eigen::VectorXd::Constant(d, v / (static_cast<double>(d) * q_sum));  // eq. 23
+  return out;
+}
+
+TEST(Train, OneOfflineUpdateWithAlgorithm1sConventionsIsAlgorithm1) {
+  const fs::path dir = fresh_dir("algorithm1");
+  TrainOptions o;
+  o.settings = arm_settings(dir, "peppcer");
+  o.settings.run.iterations = 3;
+  o.settings.learner.transform = "none";           // Algorithm 1 weights by Q_t itself
+  o.settings.learner.residual_mean = "sampling";   // and takes its E-step and M-steps about M_old
+  o.settings.learner.mean_ridge = 0.0;             // eq. 19 without a ridge (well-posed here)
+  o.settings.learner.variance_floor = 1e-12;
+  o.settings.learner.variance_ceiling = 100.0;
+  o.quiet = true;
+  train(o);
+  const PolicyFile before = read_policy_file(policy_path(dir, 2));
+  std::vector<LoggedEpisode> batch;
+  for (const LoggedEpisode& e : scan_rollout_log(dir / "rollouts.lsrl").episodes)
+    if (e.kind == EpisodeKind::kSample && e.usable() && e.policy_version == 2) batch.push_back(e);
+  ASSERT_EQ(batch.size(), 15u);
+  const fs::path out = dir / "algorithm1-3.lsps";
+  ASSERT_EQ(cli({"update", "--rollouts", (dir / "rollouts.lsrl").string(), "--policy", policy_path(dir, 2).string(),
+                 "--out", out.string()}),
+            0);
+  const PolicyFile got = read_policy_file(out);
+  const lsps::learner::LatentPolicy ref =
+      algorithm1_reference(before.policy, task_shape(o.settings).features_pt, batch);
+  auto rel = [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).norm() / b.norm(); };
+  EXPECT_LT(rel(got.policy.mean, ref.mean), 1e-10);
+  EXPECT_LT(rel(got.policy.projection, ref.projection), 1e-9);
+  EXPECT_LT(rel(got.policy.variance, ref.variance), 1e-9);
+  // The library's default conventions (new mean, ridge 1e-9) give a different update: the settings matter.
+  const fs::path out_default = dir / "default-3.lsps";
+  ASSERT_EQ(cli({"update", "--rollouts", (dir / "rollouts.lsrl").string(), "--policy", policy_path(dir, 2).string(),
+                 "--out", out_default.string(), "--set", "learner.residual_mean=updated", "--set",
+                 "learner.mean_ridge=1e-9"}),
+            0);
+  EXPECT_GT(rel(read_policy_file(out_default).policy.projection, ref.projection), 1e-6);
 }
 
 TEST(Train, TheSteadyClockLoopReportsWakeUpLatency) {

@@ -1,6 +1,6 @@
 # tests/learner: the learning algorithms against independent references, the arm, the experiments.
 lsps_add_gtest(lsps_learner_tests
-  SOURCES test_em_steps.cpp test_weighting.cpp test_learners.cpp test_cmaes.cpp test_planar_arm.cpp
+  SOURCES test_em_steps.cpp test_ard.cpp test_weighting.cpp test_learners.cpp test_cmaes.cpp test_planar_arm.cpp
   LIBS lsps::learner lsps::sim_arm
   LABELS learner
   TIMEOUT 120)

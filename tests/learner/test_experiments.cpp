@@ -3,7 +3,9 @@
 
 #include <filesystem>
 
+#include "lsps/apps/experiments/arm_runner.hpp"
 #include "lsps/apps/experiments/figures.hpp"
+#include "lsps/learner/rt_bridge.hpp"
 
 namespace lsps::apps::experiments {
 namespace {
@@ -27,6 +29,76 @@ TEST(Experiments, Fig3IsDeterministicAndThreadIndependent) {
   }
   EXPECT_TRUE(std::filesystem::exists(dir + "/fig3_curves.csv"));
   EXPECT_TRUE(std::filesystem::exists(dir + "/fig3_table.csv"));
+}
+
+// Refuses every third update (as the EM does on a singular posterior system); otherwise moves
+// its mean by a fixed step. Its policy stays as it was on a refusal (the Learner contract).
+class FailsEveryThirdUpdate final : public learner::Learner {
+ public:
+  FailsEveryThirdUpdate(int joints, int features) : mean_(Eigen::MatrixXd::Zero(joints, features)) {}
+  learner::Result propose(rt::Rng& rng, learner::EpisodeParams& out) override {
+    if (!rt::ok(out.resize({static_cast<int>(mean_.rows()), static_cast<int>(mean_.cols()), 0})))
+      return learner::Result::failure("size");
+    out.theta = mean_;
+    out.theta(0, 0) += 0.01 * rng.normal();
+    return learner::Result::success();
+  }
+  learner::Result update(const learner::RolloutBatch& batch) override {
+    ++calls_;
+    if (batch.empty()) return learner::Result::failure("empty");
+    if (calls_ % 3 == 0) return learner::Result::failure("E-step: singular posterior system");
+    mean_.array() += 0.01;
+    ++version_;
+    return learner::Result::success();
+  }
+  Eigen::MatrixXd mean_theta() const override { return mean_; }
+  int rollouts_per_update() const override { return 4; }
+  std::string name() const override { return "fails every third update"; }
+  std::uint64_t version() const override { return version_; }
+
+ private:
+  Eigen::MatrixXd mean_;
+  int calls_ = 0;
+  std::uint64_t version_ = 0;
+};
+
+TEST(Experiments, AFailedUpdateKeepsThePolicyAndTheRunGoesOn) {
+  const int links = 4, steps = 10, features = 5, iterations = 9;
+  const sim::CircleTracking task{sim::PlanarArm(links), sim::CircleSettings{0.4, 0.3, 0.2, steps}};
+  rt::FeatureSettings fs;
+  fs.features = features;
+  fs.steps = steps;
+  rt::FeatureTable<learner::Cap> table;
+  ASSERT_TRUE(rt::ok(table.init(fs)));
+  const Eigen::MatrixXd phi = learner::feature_matrix(table);
+  FailsEveryThirdUpdate l(links, features);
+  rt::Rng rng(1);
+  ArmRunStats stats;
+  const std::vector<double> curve = run_arm_learning(l, task, phi, rng, iterations, &stats);
+  ASSERT_EQ(curve.size(), static_cast<std::size_t>(iterations + 1));  // every iteration ran
+  EXPECT_EQ(stats.update_failures, 3);
+  EXPECT_EQ(l.version(), 6u);
+  EXPECT_NE(stats.first_failure.find("update 3: E-step: singular posterior system"), std::string::npos)
+      << stats.first_failure;
+  // After a refused update the mean policy, and so the metric, is the one before it.
+  for (int it : {3, 6, 9}) EXPECT_EQ(curve[static_cast<std::size_t>(it)], curve[static_cast<std::size_t>(it - 1)]) << it;
+  EXPECT_NE(curve[2], curve[1]);
+}
+
+TEST(Experiments, Fig4WithArdReportsTheEffectiveLatentDimension) {
+  ArmConfig c = default_fig4_config();
+  c.links = 6;
+  c.iterations = 6;
+  c.seeds = 2;
+  c.algorithm.rollouts = 8;
+  c.algorithm.ard = true;
+  const std::string dir = testing::TempDir() + "/lsps_fig4_ard_test";
+  const Fig4Result r = run_fig4(c, Algorithm::kPeppcerDiagonal, 5, 5, dir, 5);
+  ASSERT_EQ(r.points.size(), 1u);
+  EXPECT_EQ(r.points[0].latent, 5);
+  EXPECT_GE(r.points[0].effective_latent_min, 0);
+  EXPECT_LE(r.points[0].effective_latent_max, 5);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/fig4.csv"));
 }
 
 }  // namespace

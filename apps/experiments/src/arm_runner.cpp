@@ -12,7 +12,8 @@ double tracking_cost(const sim::CircleTracking& task, const Eigen::MatrixXd& fea
 }
 
 std::vector<double> run_arm_learning(learner::Learner& learner, const sim::CircleTracking& task,
-                                     const Eigen::MatrixXd& features, rt::Rng& rng, int iterations) {
+                                     const Eigen::MatrixXd& features, rt::Rng& rng, int iterations,
+                                     ArmRunStats* stats) {
   std::vector<double> curve;
   curve.reserve(static_cast<std::size_t>(iterations) + 1);
   curve.push_back(tracking_cost(task, features, learner.mean_theta()));
@@ -34,8 +35,9 @@ std::vector<double> run_arm_learning(learner::Learner& learner, const sim::Circl
       r.rewards = distances.unaryExpr(&sim::CircleTracking::reward);
       r.terminal_reward = 0.0;
     }
-    if (learner::Result u = learner.update(batch); !u)
-      throw std::runtime_error(learner.name() + " update " + std::to_string(it) + ": " + u.error);
+    if (learner::Result u = learner.update(batch); !u && stats != nullptr) {
+      if (stats->update_failures++ == 0) stats->first_failure = "update " + std::to_string(it + 1) + ": " + u.error;
+    }
     curve.push_back(tracking_cost(task, features, learner.mean_theta()));
   }
   return curve;

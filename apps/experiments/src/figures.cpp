@@ -1,13 +1,16 @@
 #include "lsps/apps/experiments/figures.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <stdexcept>
 
 #include "lsps/apps/experiments/arm_runner.hpp"
+#include "lsps/learner/peppcer.hpp"
 #include "lsps/learner/rt_bridge.hpp"
 #include "lsps/rt/features.hpp"
 #include "plot.hpp"
@@ -53,14 +56,27 @@ std::vector<int> table_iterations(int last) {
 
 std::uint64_t run_seed(const ArmConfig& c, int seed_index) { return c.first_seed + static_cast<std::uint64_t>(seed_index); }
 
-std::vector<double> one_run(const ArmConfig& c, Algorithm a, const AlgorithmSettings& s, const Eigen::MatrixXd& features,
-                            int seed_index) {
+struct OneRun {
+  std::vector<double> curve;
+  int effective_latent = -1;
+  ArmRunStats stats;
+};
+
+OneRun one_run(const ArmConfig& c, Algorithm a, const AlgorithmSettings& s, const Eigen::MatrixXd& features,
+               int seed_index) {
   const sim::CircleTracking task{sim::PlanarArm(c.links), sim::CircleSettings{0.4, 0.3, 0.2, c.steps}};
   const std::uint64_t seed = run_seed(c, seed_index);
   // The same episode-noise stream seed and W seed per seed index for every algorithm.
   auto learner = make_learner(a, s, features, c.links, 0x9e3779b97f4a7c15ULL ^ seed);
   rt::Rng rng(seed);
-  return run_arm_learning(*learner, task, features, rng, c.iterations);
+  OneRun out;
+  out.curve = run_arm_learning(*learner, task, features, rng, c.iterations, &out.stats);
+  if (const auto* p = dynamic_cast<const learner::Peppcer*>(learner.get())) out.effective_latent = p->effective_latent();
+  if (out.stats.update_failures > 0)
+    std::fprintf(stderr, "%s, seed %llu: %d failed updates kept the previous policy (first: %s)\n",
+                 learner->name().c_str(), static_cast<unsigned long long>(seed), out.stats.update_failures,
+                 out.stats.first_failure.c_str());
+  return out;
 }
 
 }  // namespace
@@ -75,12 +91,18 @@ Fig3Result run_fig3(const ArmConfig& c, const std::vector<Algorithm>& algorithms
   for (std::size_t a = 0; a < algorithms.size(); ++a) {
     res.curves[a].name = to_string(algorithms[a]);
     res.curves[a].runs.resize(static_cast<std::size_t>(c.seeds));
+    res.curves[a].effective_latent.assign(static_cast<std::size_t>(c.seeds), -1);
+    res.curves[a].update_failures.assign(static_cast<std::size_t>(c.seeds), 0);
   }
   const int jobs = static_cast<int>(algorithms.size()) * c.seeds;
   parallel_for(jobs, c.threads, [&](int job) {
     const std::size_t a = static_cast<std::size_t>(job / c.seeds);
     const int seed = job % c.seeds;
-    res.curves[a].runs[static_cast<std::size_t>(seed)] = one_run(c, algorithms[a], c.algorithm, features, seed);
+    OneRun r = one_run(c, algorithms[a], c.algorithm, features, seed);
+    const std::size_t k = static_cast<std::size_t>(seed);
+    res.curves[a].runs[k] = std::move(r.curve);
+    res.curves[a].effective_latent[k] = r.effective_latent;
+    res.curves[a].update_failures[k] = r.stats.update_failures;
   });
   res.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   for (Curve& cv : res.curves) summarise(cv);
@@ -96,6 +118,20 @@ Fig3Result run_fig3(const ArmConfig& c, const std::vector<Algorithm>& algorithms
         char buf[160];
         std::snprintf(buf, sizeof buf, "%s,%d,%.4f,%.4f\n", cols[a].c_str(), it, res.curves[a].mean[static_cast<std::size_t>(it)],
                       res.curves[a].stddev[static_cast<std::size_t>(it)]);
+        t << buf;
+      }
+  }
+  {
+    // Per run: the final metric, PePPcEr's latent directions in use at the end, refused updates.
+    std::ofstream t(out_dir + "/fig3_runs.csv");
+    t << "algorithm,seed,final_sum_distance_m,effective_latent,update_failures\n";
+    for (std::size_t a = 0; a < algorithms.size(); ++a)
+      for (int k = 0; k < c.seeds; ++k) {
+        const std::size_t i = static_cast<std::size_t>(k);
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "%s,%llu,%.4f,%d,%d\n", cols[a].c_str(),
+                      static_cast<unsigned long long>(run_seed(c, k)), res.curves[a].runs[i].back(),
+                      res.curves[a].effective_latent[i], res.curves[a].update_failures[i]);
         t << buf;
       }
   }
@@ -121,38 +157,58 @@ Fig3Result run_fig3(const ArmConfig& c, const std::vector<Algorithm>& algorithms
   return res;
 }
 
-Fig4Result run_fig4(const ArmConfig& c, Algorithm variant, int max_latent, int window, const std::string& out_dir) {
-  if (c.seeds < 1 || c.iterations < window || max_latent < 1)
-    throw std::invalid_argument("fig4: need seeds >= 1, iterations >= window, max_latent >= 1");
+Fig4Result run_fig4(const ArmConfig& c, Algorithm variant, int max_latent, int window, const std::string& out_dir,
+                    int min_latent) {
+  if (c.seeds < 1 || c.iterations < window || min_latent < 1 || max_latent < min_latent)
+    throw std::invalid_argument("fig4: need seeds >= 1, iterations >= window, 1 <= min_latent <= max_latent");
   std::filesystem::create_directories(out_dir);
   const Eigen::MatrixXd features = make_features(c);
   const auto start = Clock::now();
-  std::vector<std::vector<double>> averaged(static_cast<std::size_t>(max_latent),
+  const int sizes = max_latent - min_latent + 1;
+  std::vector<std::vector<double>> averaged(static_cast<std::size_t>(sizes),
                                             std::vector<double>(static_cast<std::size_t>(c.seeds)));
-  const int jobs = max_latent * c.seeds;
+  std::vector<std::vector<int>> effective(static_cast<std::size_t>(sizes),
+                                          std::vector<int>(static_cast<std::size_t>(c.seeds)));
+  std::vector<int> failures(static_cast<std::size_t>(sizes), 0);
+  std::mutex failures_mutex;
+  const int jobs = sizes * c.seeds;
   parallel_for(jobs, c.threads, [&](int job) {
-    const int n = 1 + job / c.seeds, seed = job % c.seeds;
+    const int n = min_latent + job / c.seeds, seed = job % c.seeds;
     AlgorithmSettings s = c.algorithm;
     s.latent = n;
-    const std::vector<double> curve = one_run(c, variant, s, features, seed);
+    const OneRun r = one_run(c, variant, s, features, seed);
     double sum = 0.0;
-    for (int i = c.iterations - window; i <= c.iterations; ++i) sum += curve[static_cast<std::size_t>(i)];
-    averaged[static_cast<std::size_t>(n - 1)][static_cast<std::size_t>(seed)] = sum / (window + 1);
+    for (int i = c.iterations - window; i <= c.iterations; ++i) sum += r.curve[static_cast<std::size_t>(i)];
+    const std::size_t slot = static_cast<std::size_t>(n - min_latent);
+    averaged[slot][static_cast<std::size_t>(seed)] = sum / (window + 1);
+    effective[slot][static_cast<std::size_t>(seed)] = r.effective_latent;
+    const std::lock_guard<std::mutex> lock(failures_mutex);
+    failures[slot] += r.stats.update_failures;
   });
   Fig4Result res;
   res.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   std::ofstream f(out_dir + "/fig4.csv");
-  f << "latent_dims,mean_sum_distance_m,std_sum_distance_m\n";
-  for (int n = 1; n <= max_latent; ++n) {
-    const auto& v = averaged[static_cast<std::size_t>(n - 1)];
+  f << "latent_dims,mean_sum_distance_m,std_sum_distance_m,effective_latent_mean,effective_latent_min,"
+       "effective_latent_max,update_failures\n";
+  for (int n = min_latent; n <= max_latent; ++n) {
+    const std::size_t slot = static_cast<std::size_t>(n - min_latent);
+    const auto& v = averaged[slot];
     double m = 0.0, sq = 0.0;
     for (double x : v) m += x;
     m /= static_cast<double>(v.size());
     for (double x : v) sq += (x - m) * (x - m);
     const double sd = v.size() > 1 ? std::sqrt(sq / static_cast<double>(v.size() - 1)) : 0.0;
-    res.points.push_back({n, m, sd});
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "%d,%.4f,%.4f\n", n, m, sd);
+    Fig4Point pt{n, m, sd};
+    const auto& e = effective[slot];
+    pt.effective_latent_min = *std::min_element(e.begin(), e.end());
+    pt.effective_latent_max = *std::max_element(e.begin(), e.end());
+    for (int x : e) pt.effective_latent_mean += x;
+    pt.effective_latent_mean /= static_cast<double>(e.size());
+    pt.update_failures = failures[slot];
+    res.points.push_back(pt);
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%d,%.4f,%.4f,%.2f,%d,%d,%d\n", n, m, sd, pt.effective_latent_mean,
+                  pt.effective_latent_min, pt.effective_latent_max, pt.update_failures);
     f << buf;
   }
   f.close();

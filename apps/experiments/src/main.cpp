@@ -38,6 +38,9 @@ void add_common(CLI::App& app, ArmConfig& c, std::string& out, std::string& weig
   app.add_option("--transform", transform, "none, shift or exp")->check(CLI::IsMember({"none", "shift", "exp"}));
   app.add_option("--beta", s.weighting.beta, "exp transform: beta");
   app.add_option("--best-k", s.weighting.importance_best_k, "importance sampling: best k rollouts (0 = off)");
+  app.add_flag("--ard", s.ard, "PePPcEr: ARD prior on W's columns, prunes latent directions from n = --latent");
+  app.add_option("--ard-prune", s.ard_prune, "ARD: prune a direction when alpha_k * mean variance exceeds this")
+      ->check(CLI::Range(1.0, 1e300));
 }
 
 void apply_strings(ArmConfig& c, const std::string& weighting, const std::string& transform) {
@@ -66,11 +69,13 @@ int main(int argc, char** argv) {
 
   ArmConfig c4 = default_fig4_config();
   std::string out4, weighting4 = "rtg", transform4 = "exp", variant4 = "peppcer_diag";
-  int max_latent = 12, window = 50;
+  int max_latent = 12, min_latent = 1, window = 50;
   CLI::App* fig4 = app.add_subcommand("fig4", "PePPcEr over latent dimensions n, 12-link arm");
   add_common(*fig4, c4, out4, weighting4, transform4);
   fig4->add_option("--variant", variant4, "peppcer_diag or peppcer_iso");
-  fig4->add_option("--max-latent", max_latent, "n = 1..max")->check(CLI::PositiveNumber);
+  fig4->add_option("--max-latent", max_latent, "n = min..max")->check(CLI::PositiveNumber);
+  fig4->add_option("--min-latent", min_latent, "n = min..max (with --ard: --min-latent 12 --max-latent 12 runs n_max = 12 only)")
+      ->check(CLI::PositiveNumber);
   fig4->add_option("--window", window, "average the metric over the last window iterations");
 
   CLI11_PARSE(app, argc, argv);
@@ -89,6 +94,13 @@ int main(int argc, char** argv) {
         std::printf("%-28s", cv.name.c_str());
         for (std::size_t it : {std::size_t{50}, std::size_t{100}, std::size_t{200}, cv.mean.size() - 1})
           if (it < cv.mean.size()) std::printf(" %6.3f +- %5.3f", cv.mean[it], cv.stddev[it]);
+        int failed = 0;
+        for (int f : cv.update_failures) failed += f;
+        if (cv.effective_latent.front() >= 0) {
+          std::printf("  effective n:");
+          for (int e : cv.effective_latent) std::printf(" %d", e);
+        }
+        if (failed > 0) std::printf("  failed updates %d (policy kept)", failed);
         std::printf("\n");
       }
       std::printf("wall time %.1f s on %d threads; output in %s\n", r.wall_s, c3.threads, out3.c_str());
@@ -96,8 +108,10 @@ int main(int argc, char** argv) {
       apply_strings(c4, weighting4, transform4);
       Algorithm v;
       if (!parse_algorithm(variant4, v)) throw std::invalid_argument("unknown variant " + variant4);
-      const Fig4Result r = run_fig4(c4, v, max_latent, window, out4);
-      for (const Fig4Point& p : r.points) std::printf("n = %2d: %7.3f +- %6.3f\n", p.latent, p.mean, p.stddev);
+      const Fig4Result r = run_fig4(c4, v, max_latent, window, out4, min_latent);
+      for (const Fig4Point& p : r.points)
+        std::printf("n = %2d: %7.3f +- %6.3f   effective n %.1f [%d, %d]   failed updates %d\n", p.latent, p.mean,
+                    p.stddev, p.effective_latent_mean, p.effective_latent_min, p.effective_latent_max, p.update_failures);
       std::printf("wall time %.1f s on %d threads; output in %s\n", r.wall_s, c4.threads, out4.c_str());
     }
   } catch (const std::exception& e) {

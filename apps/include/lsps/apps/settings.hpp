@@ -38,6 +38,15 @@ struct LearnerSettings {
   double variance_floor = 1e-8;
   double variance_ceiling = 1.0;
   int em_iterations = 1;
+  // Conventions that change results (learner/README.md). residual_mean: the mean the W/σ² steps'
+  // residuals a − Mφ use — "updated" (M_new of eq. 19: the ECM order, monotone) or "sampling"
+  // (M_old, the mean the batch was drawn around: Algorithm 1 as printed, PoWER's ε).
+  std::string residual_mean = "updated";
+  // Eq. 19 ridge toward the old M, relative to tr(Σqφφᵀ/φᵀφ)/P. 0: no ridge unless the system is
+  // ill-conditioned (condition number > 1e10), i.e. eq. 19 exactly on well-posed data.
+  double mean_ridge = 1e-9;
+  bool ard = false;           // PePPcEr: ARD prior on W's columns, prunes latent directions (ard.hpp)
+  double ard_prune = 1e4;     // prune a direction when α_k · mean(σ²) exceeds this
   double cmaes_sigma0 = 0.1;
   bool cmaes_separable = false;
 };

@@ -70,6 +70,21 @@ PosteriorMoments posterior_moments(const LatentPolicy& policy, NoiseModel noise,
 Result update_projection_and_variance(const WeightedActions& data, NoiseModel noise,
                                       const LatentPolicy& current, LatentPolicy& next);
 
+// The ARD prior on the columns of W (Bishop's Bayesian PCA) at fixed precisions, for the W step:
+// p(W | α) = Π_k N(w_k; 0, α_k⁻¹ I_D), and the weights read as `data_count` samples (the data term
+// is scaled by data_count / Σq). Derivation and the choice of data_count: lsps/learner/ard.hpp.
+struct ArdPrior {
+  Eigen::VectorXd precision;  // α_k, one per column of W; +inf: the column is pruned and stays 0
+  double data_count = 1.0;    // N > 0
+};
+
+// As above, with the W step maximising the bound plus log p(W | α):
+// row j of W = S_rz,j (K + ρ Ψ_jj A)⁻¹, A = diag(α), ρ = Σq / N (isotropic: Ψ_jj = σ² for all j).
+// The variance step is eq. 23 at the new W, unchanged.
+Result update_projection_and_variance(const WeightedActions& data, NoiseModel noise,
+                                      const LatentPolicy& current, const ArdPrior& prior,
+                                      LatentPolicy& next);
+
 // Σ_{h,t} q log N(a_{h,t}; M φ_t, φ_tᵀφ_t (W Wᵀ + Ψ)): the weighted marginal log-likelihood
 // (left side of eq. 7) that every update must not decrease.
 double weighted_log_likelihood(const WeightedActions& data, const LatentPolicy& policy);

@@ -2,6 +2,7 @@
 // exploration variance (isotropic σ² or per joint σ_j²). See em_steps.hpp for the update order.
 #pragma once
 
+#include "lsps/learner/ard.hpp"
 #include "lsps/learner/reward_weighted.hpp"
 
 namespace lsps::learner {
@@ -10,14 +11,23 @@ struct PeppcerOptions {
   RewardWeightedOptions common;
   NoiseModel noise = NoiseModel::kDiagonal;
   int em_iterations = 1;  // inner E/M sweeps of W and σ² per policy update (the paper: 1)
+  // ARD prior on W's columns (ard.hpp): start at n_max, prune the directions the data do not
+  // support. Off: the paper's maximum-likelihood W step.
+  ArdOptions ard;
 };
 
 class Peppcer final : public RewardWeightedLearner {
  public:
   // initial.projection must not be all zero (W = 0 is a fixed point of the EM): use
-  // random_initial_policy() or ppca_from_demonstrations().
+  // random_initial_policy() or ppca_from_demonstrations(). With ARD on, W = 0 is accepted (every
+  // direction pruned: a policy file of a run that pruned them all).
   Peppcer(Eigen::MatrixXd features, LatentPolicy initial, PeppcerOptions options);
   std::string name() const override;
+
+  // Latent directions in use: the columns of W not pruned (= latent() without ARD, unless W has
+  // zero columns).
+  int effective_latent() const { return lsps::learner::effective_latent(policy().projection); }
+  const PeppcerOptions& options() const { return options_; }
 
  protected:
   Result step(const WeightedActions& data, const LatentPolicy& current, LatentPolicy& next) override;

@@ -28,6 +28,8 @@ struct AlgorithmSettings {
   double variance_ceiling = 1.0;
   learner::ResidualMean residual_mean = learner::ResidualMean::kUpdated;  // W/σ² steps about M_new or M_old
   learner::WeightingOptions weighting{};  // shared by PePPcEr and PoWER
+  bool ard = false;                  // PePPcEr: ARD prior on W's columns (learner/ard.hpp), from n = latent
+  double ard_prune = 1e4;            // prune a direction when α_k · mean(σ²) exceeds this
   int rollouts = 30;                 // per update; also CMA-ES λ
 };
 

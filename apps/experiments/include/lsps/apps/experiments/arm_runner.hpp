@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "lsps/learner/learner.hpp"
@@ -14,10 +15,19 @@ namespace lsps::apps::experiments {
 // Σ_t D_t of Θ on the task (the paper's metric for Fig. 3/4), Φ as P × T.
 double tracking_cost(const sim::CircleTracking& task, const Eigen::MatrixXd& features, const Eigen::MatrixXd& theta);
 
+// What a run counted besides its curve.
+struct ArmRunStats {
+  int update_failures = 0;    // updates the learner refused (its policy stayed as it was)
+  std::string first_failure;  // the first refusal's message
+};
+
 // Runs `iterations` updates of `rollouts_per_update` episodes each. Returns the metric of the
 // noise-free mean policy before the first update and after each update (iterations + 1 values).
-// Throws std::runtime_error with the learner's message if a propose or update fails.
+// A failed update (e.g. a singular E-step at a tiny variance floor) keeps the previous policy, as
+// in `lsps train`: it is counted in `stats` and the run goes on with the next batch. Throws
+// std::runtime_error only if the learner cannot propose an episode.
 std::vector<double> run_arm_learning(learner::Learner& learner, const sim::CircleTracking& task,
-                                     const Eigen::MatrixXd& features, rt::Rng& rng, int iterations);
+                                     const Eigen::MatrixXd& features, rt::Rng& rng, int iterations,
+                                     ArmRunStats* stats = nullptr);
 
 }  // namespace lsps::apps::experiments

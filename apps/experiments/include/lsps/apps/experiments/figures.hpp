@@ -27,6 +27,8 @@ struct Curve {
   std::string name;
   std::vector<double> mean, stddev;       // per iteration 0..iterations, over seeds
   std::vector<std::vector<double>> runs;  // [seed][iteration]
+  std::vector<int> effective_latent;      // [seed] PePPcEr's latent directions in use at the end (-1: not PePPcEr)
+  std::vector<int> update_failures;       // [seed] updates refused (the policy stayed)
 };
 
 struct Fig3Result {
@@ -40,16 +42,19 @@ Fig3Result run_fig3(const ArmConfig& config, const std::vector<Algorithm>& algor
 struct Fig4Point {
   int latent = 0;
   double mean = 0.0, stddev = 0.0;  // over seeds of the metric averaged over the last `window` iterations
+  double effective_latent_mean = 0.0;  // over seeds, at the end (= latent without ARD)
+  int effective_latent_min = 0, effective_latent_max = 0;
+  int update_failures = 0;             // over seeds
 };
 struct Fig4Result {
   std::vector<Fig4Point> points;
   double wall_s = 0.0;
 };
 
-// Fig. 4: PePPcEr (noise model from `noise`) for n = 1..max_latent, metric averaged over
-// iterations [iterations − window, iterations].
+// Fig. 4: PePPcEr (noise model from `noise`) for n = min_latent..max_latent, metric averaged over
+// iterations [iterations − window, iterations]. With config.algorithm.ard, n is the start n_max.
 Fig4Result run_fig4(const ArmConfig& config, Algorithm peppcer_variant, int max_latent, int window,
-                    const std::string& out_dir);
+                    const std::string& out_dir, int min_latent = 1);
 
 // Runs fn(job) for job = 0..jobs−1 on `threads` std::threads (work queue); results are per job, so
 // the outcome does not depend on scheduling.
