@@ -1,5 +1,6 @@
 #include "lsps/learner/peppcer.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "lsps/rt/rng.hpp"
@@ -15,6 +16,8 @@ Peppcer::Peppcer(Eigen::MatrixXd features, LatentPolicy initial, PeppcerOptions 
   if (options_.em_iterations < 1) throw std::invalid_argument("em_iterations must be >= 1");
   if (options_.ard.enabled && !(options_.ard.prune_precision > 1.0))
     throw std::invalid_argument("ARD prune_precision must be > 1");
+  if (options_.ard.enabled && !(options_.ard.data_scale > 0.0 && std::isfinite(options_.ard.data_scale)))
+    throw std::invalid_argument("ARD data_scale must be > 0");
 }
 
 std::string Peppcer::name() const {
@@ -34,7 +37,7 @@ Result Peppcer::step(const WeightedActions& data, const LatentPolicy& current, L
       // α from the current W (α_k = D/‖w_k‖², the α step of the previous update), then the MAP
       // W step and eq. 23; the new α is implied by the new W. Prune against the limited variance
       // that the next episodes will explore with.
-      const ArdPrior prior{ard_precisions(work.projection), ard_data_count(data)};
+      const ArdPrior prior{ard_precisions(work.projection), options_.ard.data_scale * ard_data_count(data)};
       if (Result r = update_projection_and_variance(data, options_.noise, work, prior, out); !r) return r;
       limit_variance(out.variance);
       ard_prune(out.projection, out.variance, options_.ard.prune_precision);

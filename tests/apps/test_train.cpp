@@ -4,6 +4,7 @@
 // a non-zero exit code; the offline update reproduces the online one exactly.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <atomic>
 #include <filesystem>
 #include <fstream>

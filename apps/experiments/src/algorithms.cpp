@@ -59,6 +59,7 @@ std::unique_ptr<learner::Learner> make_learner(Algorithm a, const AlgorithmSetti
       o.noise = a == Algorithm::kPeppcerIsotropic ? learner::NoiseModel::kIsotropic : learner::NoiseModel::kDiagonal;
       o.ard.enabled = s.ard;
       o.ard.prune_precision = s.ard_prune;
+      o.ard.data_scale = s.ard_data_scale;
       return std::make_unique<learner::Peppcer>(
           features, learner::random_initial_policy(mean0, s.latent, var0, s.w_scale, seed), o);
     }

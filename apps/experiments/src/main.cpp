@@ -41,6 +41,8 @@ void add_common(CLI::App& app, ArmConfig& c, std::string& out, std::string& weig
   app.add_flag("--ard", s.ard, "PePPcEr: ARD prior on W's columns, prunes latent directions from n = --latent");
   app.add_option("--ard-prune", s.ard_prune, "ARD: prune a direction when alpha_k * mean variance exceeds this")
       ->check(CLI::Range(1.0, 1e300));
+  app.add_option("--ard-data-scale", s.ard_data_scale, "ARD: read the batch as this times N samples (< 1: stronger prior)")
+      ->check(CLI::PositiveNumber);
 }
 
 void apply_strings(ArmConfig& c, const std::string& weighting, const std::string& transform) {

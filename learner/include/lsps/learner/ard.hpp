@@ -47,6 +47,9 @@ namespace lsps::learner {
 struct ArdOptions {
   bool enabled = false;
   double prune_precision = 1e4;  // prune when α_k · mean(Ψ) exceeds this (> 1)
+  // N used = data_scale × ard_data_count(data). 1: the derivation's sample count. < 1 reads the
+  // batch as fewer samples, i.e. a stronger prior (an empirical knob, not part of the derivation).
+  double data_scale = 1.0;
 };
 
 // α_k = D / ‖w_k‖² per column (+inf for a zero column: pruned).

@@ -30,6 +30,7 @@ struct AlgorithmSettings {
   learner::WeightingOptions weighting{};  // shared by PePPcEr and PoWER
   bool ard = false;                  // PePPcEr: ARD prior on W's columns (learner/ard.hpp), from n = latent
   double ard_prune = 1e4;            // prune a direction when α_k · mean(σ²) exceeds this
+  double ard_data_scale = 1.0;       // N multiplier (< 1: stronger prior)
   int rollouts = 30;                 // per update; also CMA-ES λ
 };
 
