@@ -46,6 +46,7 @@ std::unique_ptr<learner::Learner> make_learner(const Settings& s, const TaskShap
     o.em_iterations = s.learner.em_iterations;
     o.ard.enabled = s.learner.ard;
     o.ard.prune_precision = s.learner.ard_prune;
+    o.ard.data_scale = s.learner.ard_data_scale;
     learner::LatentPolicy init =
         start ? *start
               : learner::random_initial_policy(mean0, s.policy.latent, s.policy.initial_variance,

@@ -48,6 +48,7 @@ std::vector<Field> fields(Settings& s) {
       {"learner", "mean_ridge", &s.learner.mean_ridge, "eq. 19 ridge / (tr/P) (0 = only if ill-conditioned)"},
       {"learner", "ard", &s.learner.ard, "PePPcEr: ARD prior prunes latent directions (start at policy.latent = n_max)"},
       {"learner", "ard_prune", &s.learner.ard_prune, "ARD: prune when alpha_k * mean variance exceeds this"},
+      {"learner", "ard_data_scale", &s.learner.ard_data_scale, "ARD: batch read as this x N samples (< 1: stronger prior)"},
       {"learner", "cmaes_sigma0", &s.learner.cmaes_sigma0, "CMA-ES initial step size"},
       {"learner", "cmaes_separable", &s.learner.cmaes_separable, "separable (diagonal) CMA-ES"},
       {"rt", "control_rate_hz", &s.rt.control_rate_hz, "control rate"},
@@ -257,6 +258,8 @@ void validate(const Settings& s) {
   require(s.learner.mean_ridge >= 0.0 && std::isfinite(s.learner.mean_ridge),
           "setting learner.mean_ridge must be >= 0");
   require(s.learner.ard_prune > 1.0 && std::isfinite(s.learner.ard_prune), "setting learner.ard_prune must be > 1");
+  require(s.learner.ard_data_scale > 0.0 && std::isfinite(s.learner.ard_data_scale),
+          "setting learner.ard_data_scale must be > 0");
   require(s.learner.cmaes_sigma0 > 0.0, "setting learner.cmaes_sigma0 must be > 0");
   require(s.rt.control_rate_hz > 0.0 && s.rt.control_rate_hz <= 10000.0,
           "setting rt.control_rate_hz must be in (0, 10000]");

@@ -47,6 +47,7 @@ struct LearnerSettings {
   double mean_ridge = 1e-9;
   bool ard = false;           // PePPcEr: ARD prior on W's columns, prunes latent directions (ard.hpp)
   double ard_prune = 1e4;     // prune a direction when α_k · mean(σ²) exceeds this
+  double ard_data_scale = 1.0;  // ARD: the batch read as this × N samples (< 1: stronger prior; 1 = derived)
   double cmaes_sigma0 = 0.1;
   bool cmaes_separable = false;
 };
