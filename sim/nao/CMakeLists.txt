@@ -12,6 +12,7 @@ add_library(lsps_sim_nao STATIC
   src/nao_model.cpp
   src/nao_plant.cpp
   src/one_leg_stand.cpp
+  src/one_leg_stand_task.cpp
   src/plant_bus.cpp
   src/filmstrip.cpp
   src/filmstrip_headless.cpp
@@ -33,7 +34,8 @@ target_link_libraries(lsps_sim_nao
   PUBLIC lsps::rt Threads::Threads
   PRIVATE SimTKsimbody SimTKmath SimTKcommon $<BUILD_INTERFACE:lsps_warnings>)
 if(TARGET lsps_hal)
-  target_link_libraries(lsps_sim_nao PUBLIC lsps_hal)
+  # nao_can_bus.hpp: the controller's side of the drive emulator's sensor frames (header-only).
+  target_link_libraries(lsps_sim_nao PUBLIC lsps_hal lsps_drive_emulator)
 else()
   # hal/ not built (yet): its interface header is all the plant needs.
   target_include_directories(lsps_sim_nao PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/hal/include>)

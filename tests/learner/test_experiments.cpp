@@ -74,7 +74,7 @@ TEST(Experiments, AFailedUpdateKeepsThePolicyAndTheRunGoesOn) {
   FailsEveryThirdUpdate l(links, features);
   rt::Rng rng(1);
   ArmRunStats stats;
-  const std::vector<double> curve = run_arm_learning(l, task, phi, rng, iterations, &stats);
+  const std::vector<double> curve = run_arm_learning(l, task, phi, rng, iterations, 0, &stats);
   ASSERT_EQ(curve.size(), static_cast<std::size_t>(iterations + 1));  // every iteration ran
   EXPECT_EQ(stats.update_failures, 3);
   EXPECT_EQ(l.version(), 6u);
@@ -93,12 +93,52 @@ TEST(Experiments, Fig4WithArdReportsTheEffectiveLatentDimension) {
   c.algorithm.rollouts = 8;
   c.algorithm.ard = true;
   const std::string dir = testing::TempDir() + "/lsps_fig4_ard_test";
-  const Fig4Result r = run_fig4(c, Algorithm::kPeppcerDiagonal, 5, 5, dir, 5);
+  const Fig4Result r = run_fig4(c, Algorithm::kPeppcerDiagonal, 5, 5, dir, {}, 5);
   ASSERT_EQ(r.points.size(), 1u);
   EXPECT_EQ(r.points[0].latent, 5);
   EXPECT_GE(r.points[0].effective_latent_min, 0);
   EXPECT_LE(r.points[0].effective_latent_max, 5);
   EXPECT_TRUE(std::filesystem::exists(dir + "/fig4.csv"));
+}
+
+// A learner whose batch is not the iteration's budget (CMA-ES at Hansen's λ) is compared at equal
+// rollouts: value i is its mean after the last generation that ended within i · budget rollouts.
+TEST(Experiments, HansenLambdaIsComparedAtEqualRollouts) {
+  ArmConfig c = default_fig3_config();
+  c.links = 6;
+  c.iterations = 7;
+  c.seeds = 1;
+  c.threads = 1;
+  c.algorithm.rollouts = 8;
+  const std::string dir = testing::TempDir() + "/lsps_fig3_lambda_test";
+  const Fig3Result r = run_fig3(c, {Algorithm::kCmaes}, dir);
+  const std::vector<double>& curve = r.curves.front().runs.front();
+  ASSERT_EQ(curve.size(), 8u);
+  // N = 6 · 19 = 114: λ = 4 + ⌊3 ln 114⌋ = 18 rollouts; 8 per iteration → first update in iteration 3.
+  EXPECT_EQ(curve[1], curve[0]);
+  EXPECT_EQ(curve[2], curve[0]);
+  EXPECT_NE(curve[3], curve[0]);
+  // Generation k ends after 18k rollouts: 18 ≤ 24 (iteration 3), 36 ≤ 40 (5), 54 ≤ 56 (7).
+  EXPECT_EQ(curve[4], curve[3]);
+  EXPECT_NE(curve[5], curve[4]);
+  EXPECT_EQ(curve[6], curve[5]);
+  EXPECT_NE(curve[7], curve[6]);
+}
+
+TEST(Experiments, Fig4WritesItsBaselines) {
+  ArmConfig c = default_fig4_config();
+  c.links = 4;
+  c.iterations = 3;
+  c.seeds = 2;
+  c.algorithm.rollouts = 8;
+  const std::string dir = testing::TempDir() + "/lsps_fig4_test";
+  const Fig4Result r = run_fig4(c, Algorithm::kPeppcerDiagonal, 2, 2, dir,
+                                {Algorithm::kPowerAdaptive, Algorithm::kPowerStatic});
+  ASSERT_EQ(r.points.size(), 2u);
+  ASSERT_EQ(r.baselines.size(), 2u);
+  EXPECT_EQ(r.baselines[0].short_name, "power_adaptive");
+  EXPECT_GT(r.baselines[0].mean, 0.0);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/fig4_baselines.csv"));
 }
 
 }  // namespace

@@ -70,7 +70,7 @@ OneRun one_run(const ArmConfig& c, Algorithm a, const AlgorithmSettings& s, cons
   auto learner = make_learner(a, s, features, c.links, 0x9e3779b97f4a7c15ULL ^ seed);
   rt::Rng rng(seed);
   OneRun out;
-  out.curve = run_arm_learning(*learner, task, features, rng, c.iterations, &out.stats);
+  out.curve = run_arm_learning(*learner, task, features, rng, c.iterations, s.rollouts, &out.stats);
   if (const auto* p = dynamic_cast<const learner::Peppcer*>(learner.get())) out.effective_latent = p->effective_latent();
   if (out.stats.update_failures > 0)
     std::fprintf(stderr, "%s, seed %llu: %d failed updates kept the previous policy (first: %s)\n",
@@ -141,10 +141,10 @@ Fig3Result run_fig3(const ArmConfig& c, const std::vector<Algorithm>& algorithms
                        "set title 'Fig. 3: " + std::to_string(c.links) + "-link arm, " + std::to_string(c.algorithm.rollouts) +
                        " rollouts/iteration, mean +- std over " + std::to_string(c.seeds) + " seeds'\n"
                        "set key top right\nset style fill transparent solid 0.2 noborder\nplot ";
-  const char* colours[] = {"#d62728", "#ff7f0e", "#1f77b4", "#17becf", "#2ca02c", "#9467bd"};
+  const char* colours[] = {"#d62728", "#ff7f0e", "#1f77b4", "#17becf", "#2ca02c", "#9467bd", "#8c564b", "#e377c2"};
   for (std::size_t a = 0; a < algorithms.size(); ++a) {
     const int m = static_cast<int>(2 + 2 * a), s = m + 1;
-    const std::string col = colours[a % 6];
+    const std::string col = colours[a % 8];
     char buf[512];
     std::snprintf(buf, sizeof buf,
                   "'%s/fig3_curves.csv' skip 1 using 1:(column(%d)-column(%d)>1e-3?column(%d)-column(%d):1e-3):(column(%d)+column(%d)) "
@@ -157,30 +157,50 @@ Fig3Result run_fig3(const ArmConfig& c, const std::vector<Algorithm>& algorithms
   return res;
 }
 
+namespace {
+double window_mean(const std::vector<double>& curve, int iterations, int window) {
+  double sum = 0.0;
+  for (int i = iterations - window; i <= iterations; ++i) sum += curve[static_cast<std::size_t>(i)];
+  return sum / (window + 1);
+}
+
+void mean_std(const std::vector<double>& v, double& m, double& sd) {
+  m = 0.0;
+  double sq = 0.0;
+  for (double x : v) m += x;
+  m /= static_cast<double>(v.size());
+  for (double x : v) sq += (x - m) * (x - m);
+  sd = v.size() > 1 ? std::sqrt(sq / static_cast<double>(v.size() - 1)) : 0.0;  // sample std over seeds
+}
+}  // namespace
+
 Fig4Result run_fig4(const ArmConfig& c, Algorithm variant, int max_latent, int window, const std::string& out_dir,
-                    int min_latent) {
+                    const std::vector<Algorithm>& baselines, int min_latent) {
   if (c.seeds < 1 || c.iterations < window || min_latent < 1 || max_latent < min_latent)
     throw std::invalid_argument("fig4: need seeds >= 1, iterations >= window, 1 <= min_latent <= max_latent");
   std::filesystem::create_directories(out_dir);
   const Eigen::MatrixXd features = make_features(c);
   const auto start = Clock::now();
+  // Rows 0..sizes−1: PePPcEr at n = min_latent + row; then one row per baseline.
   const int sizes = max_latent - min_latent + 1;
-  std::vector<std::vector<double>> averaged(static_cast<std::size_t>(sizes),
-                                            std::vector<double>(static_cast<std::size_t>(c.seeds)));
-  std::vector<std::vector<int>> effective(static_cast<std::size_t>(sizes),
-                                          std::vector<int>(static_cast<std::size_t>(c.seeds)));
-  std::vector<int> failures(static_cast<std::size_t>(sizes), 0);
+  const std::size_t rows = static_cast<std::size_t>(sizes) + baselines.size();
+  std::vector<std::vector<double>> averaged(rows, std::vector<double>(static_cast<std::size_t>(c.seeds)));
+  std::vector<std::vector<int>> effective(rows, std::vector<int>(static_cast<std::size_t>(c.seeds)));
+  std::vector<int> failures(rows, 0);
   std::mutex failures_mutex;
-  const int jobs = sizes * c.seeds;
+  const int jobs = static_cast<int>(rows) * c.seeds;
   parallel_for(jobs, c.threads, [&](int job) {
-    const int n = min_latent + job / c.seeds, seed = job % c.seeds;
+    const int row = job / c.seeds, seed = job % c.seeds;
     AlgorithmSettings s = c.algorithm;
-    s.latent = n;
-    const OneRun r = one_run(c, variant, s, features, seed);
-    double sum = 0.0;
-    for (int i = c.iterations - window; i <= c.iterations; ++i) sum += r.curve[static_cast<std::size_t>(i)];
-    const std::size_t slot = static_cast<std::size_t>(n - min_latent);
-    averaged[slot][static_cast<std::size_t>(seed)] = sum / (window + 1);
+    Algorithm a = variant;
+    if (row < sizes) {
+      s.latent = min_latent + row;
+    } else {
+      a = baselines[static_cast<std::size_t>(row - sizes)];
+    }
+    const OneRun r = one_run(c, a, s, features, seed);
+    const std::size_t slot = static_cast<std::size_t>(row);
+    averaged[slot][static_cast<std::size_t>(seed)] = window_mean(r.curve, c.iterations, window);
     effective[slot][static_cast<std::size_t>(seed)] = r.effective_latent;
     const std::lock_guard<std::mutex> lock(failures_mutex);
     failures[slot] += r.stats.update_failures;
@@ -192,12 +212,8 @@ Fig4Result run_fig4(const ArmConfig& c, Algorithm variant, int max_latent, int w
        "effective_latent_max,update_failures\n";
   for (int n = min_latent; n <= max_latent; ++n) {
     const std::size_t slot = static_cast<std::size_t>(n - min_latent);
-    const auto& v = averaged[slot];
-    double m = 0.0, sq = 0.0;
-    for (double x : v) m += x;
-    m /= static_cast<double>(v.size());
-    for (double x : v) sq += (x - m) * (x - m);
-    const double sd = v.size() > 1 ? std::sqrt(sq / static_cast<double>(v.size() - 1)) : 0.0;
+    double m = 0.0, sd = 0.0;
+    mean_std(averaged[slot], m, sd);
     Fig4Point pt{n, m, sd};
     const auto& e = effective[slot];
     pt.effective_latent_min = *std::min_element(e.begin(), e.end());
@@ -212,14 +228,40 @@ Fig4Result run_fig4(const ArmConfig& c, Algorithm variant, int max_latent, int w
     f << buf;
   }
   f.close();
-  const std::string script = "set terminal pngcairo size 800,500 font ',11'\nset output '" + out_dir +
+  std::string extra;
+  if (!baselines.empty()) {
+    std::ofstream b(out_dir + "/fig4_baselines.csv");
+    b << "algorithm,mean_sum_distance_m,std_sum_distance_m,update_failures\n";
+    const char* colours[] = {"#1f77b4", "#17becf", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
+    for (std::size_t i = 0; i < baselines.size(); ++i) {
+      Fig4Baseline fb;
+      fb.name = to_string(baselines[i]);
+      fb.short_name = short_name(baselines[i]);
+      const std::size_t slot = static_cast<std::size_t>(sizes) + i;
+      mean_std(averaged[slot], fb.mean, fb.stddev);
+      fb.update_failures = failures[slot];
+      char buf[512];
+      std::snprintf(buf, sizeof buf, "%s,%.4f,%.4f,%d\n", fb.short_name.c_str(), fb.mean, fb.stddev, fb.update_failures);
+      b << buf;
+      const std::string col = colours[i % 6];
+      std::snprintf(buf, sizeof buf,
+                    ", %.6f with lines lw 2 dt 2 lc rgb '%s' title '%s (%.3f +- %.3f)', "
+                    "%.6f with lines lw 1 dt 3 lc rgb '%s' notitle, %.6f with lines lw 1 dt 3 lc rgb '%s' notitle",
+                    fb.mean, col.c_str(), fb.name.c_str(), fb.mean, fb.stddev, fb.mean - fb.stddev, col.c_str(),
+                    fb.mean + fb.stddev, col.c_str());
+      extra += buf;
+      res.baselines.push_back(fb);
+    }
+  }
+  const std::string script = "set terminal pngcairo size 900,560 font ',11'\nset output '" + out_dir +
                              "/fig4.png'\nset datafile separator ','\nset grid\nset xrange [0.5:" +
-                             std::to_string(max_latent) + ".5]\nset xtics 1\n"
+                             std::to_string(max_latent) + ".5]\nset xtics 1\nset key top left\n"
                              "set xlabel 'latent dimensions n'\nset ylabel 'sum of distances [m], iterations " +
                              std::to_string(c.iterations - window) + "-" + std::to_string(c.iterations) +
                              "'\nset title 'Fig. 4: " + std::to_string(c.links) + "-link arm, " + to_string(variant) +
                              ", mean +- std over " + std::to_string(c.seeds) + " seeds'\n"
-                             "plot '" + out_dir + "/fig4.csv' skip 1 using 1:2:3 with yerrorlines lw 2 pt 7 notitle\n";
+                             "plot '" + out_dir + "/fig4.csv' skip 1 using 1:2:3 with yerrorlines lw 2 pt 7 lc rgb '#d62728' title '" +
+                             to_string(variant) + "'" + extra + "\n";
   if (!run_gnuplot(out_dir + "/fig4.gp", script)) std::fprintf(stderr, "warning: gnuplot failed for fig4\n");
   return res;
 }

@@ -13,7 +13,7 @@ namespace lsps::apps {
 
 struct RunSettings {
   std::string task = "arm-ik";        // arm-ik | nao-stand
-  std::string algorithm = "peppcer";  // peppcer | peppcer-diag | power | power-adaptive | cmaes
+  std::string algorithm = "peppcer";  // peppcer | peppcer-diag | power | power-adaptive | power-adaptive-joint | cmaes
   std::string backend = "sim";        // sim (in-process plant) | can (SocketCAN, drive emulator or drives)
   int iterations = 100;               // policy updates
   int rollouts_per_iteration = 30;    // H (CMA-ES: lambda)
@@ -75,7 +75,6 @@ struct NaoSettings {
   double right_foot_max_m = 0.0;  // clip of the right-foot clearance in the reward (<= 0: task default)
   std::string filmstrip = "";  // "": none; else a PNG written after training (mean policy)
   std::string filmstrip_mode = "headless";  // headless (gnuplot stick figures) | visualizer (Simbody, Xvfb)
-  std::string plant_bus = "apps";  // apps (futex lockstep mailboxes) | sim (sim::PlantBus)
 };
 
 struct CanSettings {

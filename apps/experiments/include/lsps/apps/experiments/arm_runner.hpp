@@ -21,13 +21,17 @@ struct ArmRunStats {
   std::string first_failure;  // the first refusal's message
 };
 
-// Runs `iterations` updates of `rollouts_per_update` episodes each. Returns the metric of the
-// noise-free mean policy before the first update and after each update (iterations + 1 values).
-// A failed update (e.g. a singular E-step at a tiny variance floor) keeps the previous policy, as
-// in `lsps train`: it is counted in `stats` and the run goes on with the next batch. Throws
-// std::runtime_error only if the learner cannot propose an episode.
+// Runs the learner for `iterations` iterations of `rollouts_per_iteration` episodes each (0: the
+// learner's own batch size). Returns the metric of the noise-free mean policy before the first
+// update and after each iteration (iterations + 1 values). A learner whose batch differs from the
+// iteration's budget (CMA-ES with Hansen's default λ) is compared at equal rollouts: value i is
+// its mean policy after the last update completed within i · rollouts_per_iteration rollouts.
+// With `stats`, a failed update (e.g. a singular E-step at a tiny variance floor) keeps the
+// previous policy, as in `lsps train`: it is counted there and the run goes on with the next
+// batch. Throws std::runtime_error with the learner's message if a propose fails, or (without
+// `stats`) an update.
 std::vector<double> run_arm_learning(learner::Learner& learner, const sim::CircleTracking& task,
                                      const Eigen::MatrixXd& features, rt::Rng& rng, int iterations,
-                                     ArmRunStats* stats = nullptr);
+                                     int rollouts_per_iteration = 0, ArmRunStats* stats = nullptr);
 
 }  // namespace lsps::apps::experiments

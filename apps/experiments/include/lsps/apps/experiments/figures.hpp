@@ -46,15 +46,23 @@ struct Fig4Point {
   int effective_latent_min = 0, effective_latent_max = 0;
   int update_failures = 0;             // over seeds
 };
+struct Fig4Baseline {
+  std::string name, short_name;
+  double mean = 0.0, stddev = 0.0;  // the same window metric as Fig4Point
+  int update_failures = 0;          // over seeds
+};
 struct Fig4Result {
   std::vector<Fig4Point> points;
+  std::vector<Fig4Baseline> baselines;
   double wall_s = 0.0;
 };
 
 // Fig. 4: PePPcEr (noise model from `noise`) for n = min_latent..max_latent, metric averaged over
-// iterations [iterations − window, iterations]. With config.algorithm.ard, n is the start n_max.
+// iterations [iterations − window, iterations]; each of `baselines` (no latent n) with the same
+// metric, written to fig4_baselines.csv and drawn as a horizontal line with its ± std band.
+// With config.algorithm.ard, n is PePPcEr's start n_max.
 Fig4Result run_fig4(const ArmConfig& config, Algorithm peppcer_variant, int max_latent, int window,
-                    const std::string& out_dir, int min_latent = 1);
+                    const std::string& out_dir, const std::vector<Algorithm>& baselines = {}, int min_latent = 1);
 
 // Runs fn(job) for job = 0..jobs−1 on `threads` std::threads (work queue); results are per job, so
 // the outcome does not depend on scheduling.
