@@ -20,6 +20,7 @@ learner::RewardWeightedOptions common_options(const Settings& s) {
   o.weighting.importance_best_k = s.learner.importance_best_k;
   o.variance_floor = s.learner.variance_floor;
   o.variance_ceiling = s.learner.variance_ceiling;
+  o.ridge_relative = s.learner.mean_ridge;
   o.rollouts_per_update = s.run.rollouts_per_iteration;
   o.guard_fraction = s.learner.guard_fraction;
   // Two spellings each ("updated" / "sampling" as issue10-ard names them): one option.
@@ -49,6 +50,9 @@ std::unique_ptr<learner::Learner> make_learner(const Settings& s, const learner:
     o.common = common_options(s);
     o.noise = a == "peppcer" ? learner::NoiseModel::kIsotropic : learner::NoiseModel::kDiagonal;
     o.em_iterations = s.learner.em_iterations;
+    o.ard.enabled = s.learner.ard;
+    o.ard.prune_precision = s.learner.ard_prune;
+    o.ard.data_scale = s.learner.ard_data_scale;
     learner::LatentPolicy init =
         start ? *start
               : learner::random_initial_policy(mean0, s.policy.latent, s.policy.initial_variance,

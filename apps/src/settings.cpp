@@ -49,6 +49,10 @@ std::vector<Field> fields(Settings& s) {
       {"learner", "em_iterations", &s.learner.em_iterations, "inner EM sweeps per update (PePPcEr)"},
       {"learner", "residual_mean", &s.learner.residual_mean, "new (= updated) | old (= sampling): mean of the W/variance residuals (M after eq. 19, or the sampling M)"},
       {"learner", "guard_fraction", &s.learner.guard_fraction, "back to the best evaluated policy when an evaluation returns < this x the best (0 = off)"},
+      {"learner", "mean_ridge", &s.learner.mean_ridge, "eq. 19 ridge / (tr/P) (0 = only if ill-conditioned)"},
+      {"learner", "ard", &s.learner.ard, "PePPcEr: ARD prior prunes latent directions (start at policy.latent = n_max)"},
+      {"learner", "ard_prune", &s.learner.ard_prune, "ARD: prune when alpha_k * mean variance exceeds this"},
+      {"learner", "ard_data_scale", &s.learner.ard_data_scale, "ARD: batch read as this x N samples (< 1: stronger prior)"},
       {"learner", "cmaes_sigma0", &s.learner.cmaes_sigma0, "CMA-ES initial step size"},
       {"learner", "cmaes_separable", &s.learner.cmaes_separable, "separable (diagonal) CMA-ES"},
       {"rt", "control_rate_hz", &s.rt.control_rate_hz, "control rate"},
@@ -268,6 +272,11 @@ void validate(const Settings& s) {
               a == "power-adaptive-joint",
           "setting learner.guard_fraction > 0 needs run.algorithm peppcer, peppcer-diag, power or "
           "power-adaptive-joint (" + s.run.algorithm + " has no guard)");
+  require(s.learner.mean_ridge >= 0.0 && std::isfinite(s.learner.mean_ridge),
+          "setting learner.mean_ridge must be >= 0");
+  require(s.learner.ard_prune > 1.0 && std::isfinite(s.learner.ard_prune), "setting learner.ard_prune must be > 1");
+  require(s.learner.ard_data_scale > 0.0 && std::isfinite(s.learner.ard_data_scale),
+          "setting learner.ard_data_scale must be > 0");
   require(s.learner.cmaes_sigma0 > 0.0 && std::isfinite(s.learner.cmaes_sigma0), "setting learner.cmaes_sigma0 must be > 0");
   require(std::isfinite(s.learner.beta) && std::isfinite(s.learner.variance_floor) &&
               !std::isnan(s.learner.variance_ceiling),

@@ -13,7 +13,7 @@ double tracking_cost(const sim::CircleTracking& task, const Eigen::MatrixXd& fea
 
 std::vector<double> run_arm_learning(learner::Learner& learner, const sim::CircleTracking& task,
                                      const Eigen::MatrixXd& features, rt::Rng& rng, int iterations,
-                                     int rollouts_per_iteration) {
+                                     int rollouts_per_iteration, ArmRunStats* stats) {
   std::vector<double> curve;
   curve.reserve(static_cast<std::size_t>(iterations) + 1);
   curve.push_back(tracking_cost(task, features, learner.mean_theta()));
@@ -39,8 +39,12 @@ std::vector<double> run_arm_learning(learner::Learner& learner, const sim::Circl
         r.rewards = distances.unaryExpr(&sim::CircleTracking::reward);
         r.terminal_reward = 0.0;
       }
-      if (learner::Result u = learner.update(batch); !u)
-        throw std::runtime_error(learner.name() + " update " + std::to_string(updates) + ": " + u.error);
+      if (learner::Result u = learner.update(batch); !u) {
+        if (stats == nullptr)
+          throw std::runtime_error(learner.name() + " update " + std::to_string(updates) + ": " + u.error);
+        // The learner's policy stayed as it was; the rollouts were spent all the same.
+        if (stats->update_failures++ == 0) stats->first_failure = "update " + std::to_string(updates + 1) + ": " + u.error;
+      }
       used += batch_size;
       ++updates;
     }

@@ -1,13 +1,16 @@
 #include "lsps/apps/experiments/figures.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <stdexcept>
 
 #include "lsps/apps/experiments/arm_runner.hpp"
+#include "lsps/learner/peppcer.hpp"
 #include "lsps/learner/rt_bridge.hpp"
 #include "lsps/rt/features.hpp"
 #include "plot.hpp"
@@ -53,14 +56,27 @@ std::vector<int> table_iterations(int last) {
 
 std::uint64_t run_seed(const ArmConfig& c, int seed_index) { return c.first_seed + static_cast<std::uint64_t>(seed_index); }
 
-std::vector<double> one_run(const ArmConfig& c, Algorithm a, const AlgorithmSettings& s, const Eigen::MatrixXd& features,
-                            int seed_index) {
+struct OneRun {
+  std::vector<double> curve;
+  int effective_latent = -1;
+  ArmRunStats stats;
+};
+
+OneRun one_run(const ArmConfig& c, Algorithm a, const AlgorithmSettings& s, const Eigen::MatrixXd& features,
+               int seed_index) {
   const sim::CircleTracking task{sim::PlanarArm(c.links), sim::CircleSettings{0.4, 0.3, 0.2, c.steps}};
   const std::uint64_t seed = run_seed(c, seed_index);
   // The same episode-noise stream seed and W seed per seed index for every algorithm.
   auto learner = make_learner(a, s, features, c.links, 0x9e3779b97f4a7c15ULL ^ seed);
   rt::Rng rng(seed);
-  return run_arm_learning(*learner, task, features, rng, c.iterations, s.rollouts);
+  OneRun out;
+  out.curve = run_arm_learning(*learner, task, features, rng, c.iterations, s.rollouts, &out.stats);
+  if (const auto* p = dynamic_cast<const learner::Peppcer*>(learner.get())) out.effective_latent = p->effective_latent();
+  if (out.stats.update_failures > 0)
+    std::fprintf(stderr, "%s, seed %llu: %d failed updates kept the previous policy (first: %s)\n",
+                 learner->name().c_str(), static_cast<unsigned long long>(seed), out.stats.update_failures,
+                 out.stats.first_failure.c_str());
+  return out;
 }
 
 }  // namespace
@@ -75,12 +91,18 @@ Fig3Result run_fig3(const ArmConfig& c, const std::vector<Algorithm>& algorithms
   for (std::size_t a = 0; a < algorithms.size(); ++a) {
     res.curves[a].name = to_string(algorithms[a]);
     res.curves[a].runs.resize(static_cast<std::size_t>(c.seeds));
+    res.curves[a].effective_latent.assign(static_cast<std::size_t>(c.seeds), -1);
+    res.curves[a].update_failures.assign(static_cast<std::size_t>(c.seeds), 0);
   }
   const int jobs = static_cast<int>(algorithms.size()) * c.seeds;
   parallel_for(jobs, c.threads, [&](int job) {
     const std::size_t a = static_cast<std::size_t>(job / c.seeds);
     const int seed = job % c.seeds;
-    res.curves[a].runs[static_cast<std::size_t>(seed)] = one_run(c, algorithms[a], c.algorithm, features, seed);
+    OneRun r = one_run(c, algorithms[a], c.algorithm, features, seed);
+    const std::size_t k = static_cast<std::size_t>(seed);
+    res.curves[a].runs[k] = std::move(r.curve);
+    res.curves[a].effective_latent[k] = r.effective_latent;
+    res.curves[a].update_failures[k] = r.stats.update_failures;
   });
   res.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   for (Curve& cv : res.curves) summarise(cv);
@@ -96,6 +118,20 @@ Fig3Result run_fig3(const ArmConfig& c, const std::vector<Algorithm>& algorithms
         char buf[160];
         std::snprintf(buf, sizeof buf, "%s,%d,%.4f,%.4f\n", cols[a].c_str(), it, res.curves[a].mean[static_cast<std::size_t>(it)],
                       res.curves[a].stddev[static_cast<std::size_t>(it)]);
+        t << buf;
+      }
+  }
+  {
+    // Per run: the final metric, PePPcEr's latent directions in use at the end, refused updates.
+    std::ofstream t(out_dir + "/fig3_runs.csv");
+    t << "algorithm,seed,final_sum_distance_m,effective_latent,update_failures\n";
+    for (std::size_t a = 0; a < algorithms.size(); ++a)
+      for (int k = 0; k < c.seeds; ++k) {
+        const std::size_t i = static_cast<std::size_t>(k);
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "%s,%llu,%.4f,%d,%d\n", cols[a].c_str(),
+                      static_cast<unsigned long long>(run_seed(c, k)), res.curves[a].runs[i].back(),
+                      res.curves[a].effective_latent[i], res.curves[a].update_failures[i]);
         t << buf;
       }
   }
@@ -139,52 +175,73 @@ void mean_std(const std::vector<double>& v, double& m, double& sd) {
 }  // namespace
 
 Fig4Result run_fig4(const ArmConfig& c, Algorithm variant, int max_latent, int window, const std::string& out_dir,
-                    const std::vector<Algorithm>& baselines) {
-  if (c.seeds < 1 || c.iterations < window || max_latent < 1)
-    throw std::invalid_argument("fig4: need seeds >= 1, iterations >= window, max_latent >= 1");
+                    const std::vector<Algorithm>& baselines, int min_latent) {
+  if (c.seeds < 1 || c.iterations < window || min_latent < 1 || max_latent < min_latent)
+    throw std::invalid_argument("fig4: need seeds >= 1, iterations >= window, 1 <= min_latent <= max_latent");
   std::filesystem::create_directories(out_dir);
   const Eigen::MatrixXd features = make_features(c);
   const auto start = Clock::now();
-  const std::size_t rows = static_cast<std::size_t>(max_latent) + baselines.size();
+  // Rows 0..sizes−1: PePPcEr at n = min_latent + row; then one row per baseline.
+  const int sizes = max_latent - min_latent + 1;
+  const std::size_t rows = static_cast<std::size_t>(sizes) + baselines.size();
   std::vector<std::vector<double>> averaged(rows, std::vector<double>(static_cast<std::size_t>(c.seeds)));
+  std::vector<std::vector<int>> effective(rows, std::vector<int>(static_cast<std::size_t>(c.seeds)));
+  std::vector<int> failures(rows, 0);
+  std::mutex failures_mutex;
   const int jobs = static_cast<int>(rows) * c.seeds;
   parallel_for(jobs, c.threads, [&](int job) {
     const int row = job / c.seeds, seed = job % c.seeds;
     AlgorithmSettings s = c.algorithm;
     Algorithm a = variant;
-    if (row < max_latent) {
-      s.latent = row + 1;
+    if (row < sizes) {
+      s.latent = min_latent + row;
     } else {
-      a = baselines[static_cast<std::size_t>(row - max_latent)];
+      a = baselines[static_cast<std::size_t>(row - sizes)];
     }
-    const std::vector<double> curve = one_run(c, a, s, features, seed);
-    averaged[static_cast<std::size_t>(row)][static_cast<std::size_t>(seed)] = window_mean(curve, c.iterations, window);
+    const OneRun r = one_run(c, a, s, features, seed);
+    const std::size_t slot = static_cast<std::size_t>(row);
+    averaged[slot][static_cast<std::size_t>(seed)] = window_mean(r.curve, c.iterations, window);
+    effective[slot][static_cast<std::size_t>(seed)] = r.effective_latent;
+    const std::lock_guard<std::mutex> lock(failures_mutex);
+    failures[slot] += r.stats.update_failures;
   });
   Fig4Result res;
   res.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   std::ofstream f(out_dir + "/fig4.csv");
-  f << "latent_dims,mean_sum_distance_m,std_sum_distance_m\n";
-  for (int n = 1; n <= max_latent; ++n) {
+  f << "latent_dims,mean_sum_distance_m,std_sum_distance_m,effective_latent_mean,effective_latent_min,"
+       "effective_latent_max,update_failures\n";
+  for (int n = min_latent; n <= max_latent; ++n) {
+    const std::size_t slot = static_cast<std::size_t>(n - min_latent);
     double m = 0.0, sd = 0.0;
-    mean_std(averaged[static_cast<std::size_t>(n - 1)], m, sd);
-    res.points.push_back({n, m, sd});
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "%d,%.4f,%.4f\n", n, m, sd);
+    mean_std(averaged[slot], m, sd);
+    Fig4Point pt{n, m, sd};
+    const auto& e = effective[slot];
+    pt.effective_latent_min = *std::min_element(e.begin(), e.end());
+    pt.effective_latent_max = *std::max_element(e.begin(), e.end());
+    for (int x : e) pt.effective_latent_mean += x;
+    pt.effective_latent_mean /= static_cast<double>(e.size());
+    pt.update_failures = failures[slot];
+    res.points.push_back(pt);
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%d,%.4f,%.4f,%.2f,%d,%d,%d\n", n, m, sd, pt.effective_latent_mean,
+                  pt.effective_latent_min, pt.effective_latent_max, pt.update_failures);
     f << buf;
   }
   f.close();
   std::string extra;
   if (!baselines.empty()) {
     std::ofstream b(out_dir + "/fig4_baselines.csv");
-    b << "algorithm,mean_sum_distance_m,std_sum_distance_m\n";
+    b << "algorithm,mean_sum_distance_m,std_sum_distance_m,update_failures\n";
     const char* colours[] = {"#1f77b4", "#17becf", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
     for (std::size_t i = 0; i < baselines.size(); ++i) {
       Fig4Baseline fb;
       fb.name = to_string(baselines[i]);
       fb.short_name = short_name(baselines[i]);
-      mean_std(averaged[static_cast<std::size_t>(max_latent) + i], fb.mean, fb.stddev);
+      const std::size_t slot = static_cast<std::size_t>(sizes) + i;
+      mean_std(averaged[slot], fb.mean, fb.stddev);
+      fb.update_failures = failures[slot];
       char buf[512];
-      std::snprintf(buf, sizeof buf, "%s,%.4f,%.4f\n", fb.short_name.c_str(), fb.mean, fb.stddev);
+      std::snprintf(buf, sizeof buf, "%s,%.4f,%.4f,%d\n", fb.short_name.c_str(), fb.mean, fb.stddev, fb.update_failures);
       b << buf;
       const std::string col = colours[i % 6];
       std::snprintf(buf, sizeof buf,

@@ -47,6 +47,15 @@ struct LearnerSettings {
   // learner back to that best policy (counted, logged in events.log); peppcer, peppcer-diag, power and
   // power-adaptive-joint only (validate() refuses it for the others, which have no guard).
   double guard_fraction = 0.0;
+  // Conventions that change results (learner/README.md). residual_mean: the mean the W/σ² steps'
+  // residuals a − Mφ use — "updated" (M_new of eq. 19: the ECM order, monotone) or "sampling"
+  // (M_old, the mean the batch was drawn around: Algorithm 1 as printed, PoWER's ε).
+  // Eq. 19 ridge toward the old M, relative to tr(Σqφφᵀ/φᵀφ)/P. 0: no ridge unless the system is
+  // ill-conditioned (condition number > 1e10), i.e. eq. 19 exactly on well-posed data.
+  double mean_ridge = 1e-9;
+  bool ard = false;           // PePPcEr: ARD prior on W's columns, prunes latent directions (ard.hpp)
+  double ard_prune = 1e4;     // prune a direction when α_k · mean(σ²) exceeds this
+  double ard_data_scale = 1.0;  // ARD: the batch read as this × N samples (< 1: stronger prior; 1 = derived)
   double cmaes_sigma0 = 0.1;
   bool cmaes_separable = false;
 };
