@@ -309,9 +309,11 @@ BusStatus SocketCanBus::deactivate() noexcept {
   JointState last;
   // The answer to the last command first (the RT loop's last write is never read back), so that
   // it counts as that cycle's answer and not as a late reply; then the disable frames and theirs.
-  if (collecting_) read(last, monotonic_ns() + 20'000'000);
+  // Not RT: up to 0.5 s each (a read returns as soon as every joint answered; a simulated plant
+  // behind the drives may take a while for its last step), so dead drives cost at most 1 s here.
+  if (collecting_) read(last, monotonic_ns() + 500'000'000);
   const BusStatus st = send_special(SpecialCommand::kDisable, -1);
-  read(last, monotonic_ns() + 20'000'000);
+  read(last, monotonic_ns() + 500'000'000);
   return st;
 }
 

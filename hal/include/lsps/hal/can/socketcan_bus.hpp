@@ -87,7 +87,8 @@ class SocketCanBus final : public JointBus {
   BusStatus write(const JointCommand& cmd) noexcept override;
   BusStatus read(JointState& state, std::int64_t deadline_ns) noexcept override;
   // Lifecycle: clears latched faults and sends the enable frame to every joint (their answers are
-  // the next read's state); deactivate() sends the disable frame and flushes it (up to 20 ms).
+  // the next read's state); deactivate() reads the answer to the last command, sends the disable
+  // frame and reads its answers (up to 0.5 s each; not RT).
   BusStatus activate() noexcept override;
   BusStatus deactivate() noexcept override;
 
