@@ -49,7 +49,7 @@ struct RunSummary {
   double first_eval_return = 0.0, final_eval_return = 0.0, best_return = 0.0;
   std::vector<std::pair<std::string, double>> final_metrics;
   int iterations_done = 0;
-  std::vector<std::pair<std::string, std::uint64_t>> bus_counters;  // TaskRig::bus_counters (CAN)
+  std::vector<std::pair<std::string, std::uint64_t>> bus_counters;  // Rig::bus_counters (CAN, the plant bus)
 };
 
 std::string summary_json(const RunSummary& s);
