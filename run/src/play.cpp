@@ -26,10 +26,7 @@ PlayReport play(Rig& rig, const Eigen::MatrixXd& theta, std::uint64_t policy_ver
                                              std::to_string(rig.model->size.joints) + " x " +
                                              std::to_string(rig.model->size.features));
   if (rig.bus->activate() != hal::BusStatus::kOk) throw RunError(ErrorKind::kBackend, "cannot activate the bus");
-  struct Deactivate {
-    hal::JointBus& bus;
-    ~Deactivate() { bus.deactivate(); }
-  } deactivate_at_exit{*rig.bus};
+  DeactivateOnExit deactivate_at_exit(*rig.bus);
   auto state = std::make_unique<hal::JointState>();
   require_live_bus(*rig.bus, loop.bus_timeout_s, "", *state);
 

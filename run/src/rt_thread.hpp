@@ -28,6 +28,23 @@ RtExit run_rt_thread(const LoopOptions& loop, hal::JointBus& bus, hal::ControlSt
                      const std::atomic<bool>& stop, const std::atomic<bool>& abort, RtReport& report,
                      std::int64_t fault_ticks_limit = 0) noexcept;
 
+// Deactivates a bus once: at now(), or when it goes out of scope (an exception included).
+class DeactivateOnExit {
+ public:
+  explicit DeactivateOnExit(hal::JointBus& bus) : bus_(bus) {}
+  ~DeactivateOnExit() { now(); }
+  DeactivateOnExit(const DeactivateOnExit&) = delete;
+  DeactivateOnExit& operator=(const DeactivateOnExit&) = delete;
+  void now() noexcept {
+    if (!done_) bus_.deactivate();
+    done_ = true;
+  }
+
+ private:
+  hal::JointBus& bus_;
+  bool done_ = false;
+};
+
 // The executor's and the step's counters into `report` (also for a step-wise run).
 void fill_counters(const hal::ControlStep& step, RtReport& report) noexcept;
 

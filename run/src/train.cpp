@@ -22,16 +22,7 @@ RunSummary train(Rig& rig, std::unique_ptr<learner::Learner> learner, const RunO
   if (const hal::BusStatus st = rig.bus->activate(); st != hal::BusStatus::kOk)
     throw RunError(ErrorKind::kBackend, std::string("cannot activate the ") + options.backend_name +
                                             " bus (" + hal::to_string(st) + ")");
-  // The drives go off however the run ends (an exception included), once.
-  struct Deactivate {
-    hal::JointBus& bus;
-    bool done = false;
-    void now() {
-      if (!done) bus.deactivate();
-      done = true;
-    }
-    ~Deactivate() { now(); }
-  } deactivate{*rig.bus};
+  DeactivateOnExit deactivate(*rig.bus);  // the drives go off however the run ends, once
   const std::string hint = options.bus_hint.empty() ? "on the " + options.backend_name + " bus" : options.bus_hint;
   auto first_state = std::make_unique<hal::JointState>();
   require_live_bus(*rig.bus, options.loop.bus_timeout_s, hint, *first_state);
