@@ -58,7 +58,11 @@ RunResult run_rt_and_learner(bool inject) {
   policy->variance.setConstant(1e-4);
   policy->projection.setConstant(0.01);
 
-  constexpr std::uint64_t kTicks = 12'000;
+  // The loop runs until both floors are reached: at least kMinTicks ticks and kMinEpisodes whole
+  // episodes. How many ticks that takes depends on how fast the learner thread refills the params
+  // channel (slow under TSan on a loaded machine; the executor holds meanwhile), so the tick count
+  // is bounded by kMaxTicks rather than fixed.
+  constexpr std::uint64_t kMinTicks = 12'000, kMinEpisodes = 25, kMaxTicks = 20'000'000;
   std::atomic<bool> rt_done{false};
   RunResult result;
   std::thread learner([&] {
@@ -76,6 +80,11 @@ RunResult run_rt_and_learner(bool inject) {
       }
       std::this_thread::yield();
     }
+    // The last rollouts may arrive after the RT thread stopped.
+    while (rt::RolloutRecord<Cap>* r = rollouts->try_peek()) {
+      if (r->completed) ++result.rollouts_received;
+      rollouts->release();
+    }
   });
   std::thread rt_thread([&] {
     rt::VirtualClock clock;
@@ -92,8 +101,8 @@ RunResult run_rt_and_learner(bool inject) {
       // Sampling is allocation-free too (it may run on the RT side in an embedding).
       if (info.index % 1000 == 0) rt::sample_episode(*policy, rt_rng, 0, *rt_sample);
       if (exec->phase() == rt::Phase::kHolding) std::this_thread::yield();  // let the learner run
-      return true;
-    }, kTicks);
+      return info.index + 1 < kMinTicks || exec->counters().episodes_completed < kMinEpisodes;
+    }, kMaxTicks);
     lsps::alloc_probe::disarm_this_thread();
     result.allocations = lsps::alloc_probe::this_thread_count();
     result.ticks = exec->counters().ticks;
