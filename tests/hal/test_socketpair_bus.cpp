@@ -316,7 +316,10 @@ TEST(SocketpairBus, NoBufferSendsAreRetriedWithinTheCycleInOrder) {
   EXPECT_EQ(bus.write(cmd), BusStatus::kOk);
   EXPECT_EQ(bus.counters().frames_sent, 10U) << "the queue took 10 of the 25-frame burst";
   EXPECT_EQ(bus.pending_frames(), 15);
-  bus.read(state, lsps::hal::monotonic_ns() + 20'000'000);  // no drives: waits, retrying the sends
+  // No drives answer, so the read waits out its deadline, retrying the sends every 50 us. The 15
+  // frames need 45 attempts (~2 ms when idle); the 200 ms cycle leaves room for a loaded CI machine
+  // under ASan, where each ppoll wake-up can take a millisecond or more.
+  bus.read(state, lsps::hal::monotonic_ns() + 200'000'000);
   EXPECT_EQ(bus.counters().frames_sent, 25U);
   EXPECT_EQ(bus.counters().send_dropped, 0U);
   EXPECT_GT(bus.counters().send_no_buffer, 0U);
