@@ -44,6 +44,7 @@ struct Run::State {
   RunOptions opt;
   fs::path dir;
   std::unique_ptr<store::FolderLock> lock;
+  std::unique_ptr<store::DiskReserve> reserve;  // given back when a write fails (full disk)
   std::unique_ptr<learner::LearningSession> session;
   std::unique_ptr<store::EventLog> events;
   std::unique_ptr<ProgressLine> progress;
@@ -62,6 +63,42 @@ struct Run::State {
   bool finished = false;
 
   State(Rig& r, const RunOptions& o) : rig(r), opt(o), dir(o.folder) {}
+
+  // A write fails: the disk may be full, so the reserve goes, and the lines that tell of the
+  // failure (events.log, curve.csv, summary.json) find room.
+  void give_back_reserve(const std::string& cause) {
+    if (reserve && reserve->release())
+      events->line("disk: the run folder's reserve was given back after: " + cause);
+  }
+
+  void note(const std::string& text) {
+    if (events->line(text)) return;
+    give_back_reserve("cannot write " + (dir / store::kEventsFile).string());
+    events->line(text);
+  }
+
+  // One of the writes at the end of a session: tried again once after the reserve is given back;
+  // the first failure is kept in `first_error`, and the other writes still happen.
+  template <class Write>
+  void write_at_end(Write&& write, std::string& first_error) {
+    try {
+      write();
+      return;
+    } catch (const std::exception& e) {
+      const bool freed = reserve && reserve->held();
+      give_back_reserve(e.what());
+      if (freed) {
+        try {
+          write();
+          return;
+        } catch (const std::exception& again) {
+          if (first_error.empty()) first_error = again.what();
+          return;
+        }
+      }
+      if (first_error.empty()) first_error = e.what();
+    }
+  }
 
   void save_policy() {
     const store::PolicyFile p = store::policy_snapshot(session->learner(), opt.task_name, opt.algorithm_name);
@@ -151,6 +188,13 @@ Run::Run(Rig& rig, std::unique_ptr<learner::Learner> learner, const RunOptions& 
   s.summary.backend = options.backend_name;
   s.events = std::make_unique<store::EventLog>(dir / store::kEventsFile);
   s.progress = std::make_unique<ProgressLine>(stderr, options.quiet);
+  try {
+    s.reserve = std::make_unique<store::DiskReserve>(dir);
+  } catch (const std::exception& e) {
+    s.events->line(std::string("run refused: ") + e.what());
+    throw RunError(ErrorKind::kRun, std::string("cannot ") + (resume ? "resume " : "start ") + dir.string() + ": " +
+                                        e.what() + " (is the disk full?)");
+  }
   try {
     if (resume) {
       // The settings in force (a resume may extend the iterations): the next resume reads these.
@@ -295,6 +339,7 @@ bool Run::learner_poll() {
   } catch (const RunError&) {
     throw;
   } catch (const std::exception& e) {
+    s.give_back_reserve(e.what());  // the session ends here; what reports it needs room
     throw RunError(ErrorKind::kRun, e.what());
   }
   return busy;
@@ -302,7 +347,7 @@ bool Run::learner_poll() {
 
 bool Run::done() const { return s_->session->done(); }
 
-void Run::note(const std::string& text) { s_->events->line(text); }
+void Run::note(const std::string& text) { s_->note(text); }
 
 const learner::LearningSession& Run::session() const { return *s_->session; }
 const RunOptions& Run::options() const { return s_->opt; }
@@ -319,24 +364,30 @@ RunSummary Run::finish(const RtReport* rt) {
     sum.rt.realtime = "the host's own RT thread";
     fill_counters(*control_step_, sum.rt);
   }
-  if (s.log) s.log->sync();
+  std::string write_error;
+  if (s.log) s.write_at_end([&] { s.log->sync(); }, write_error);
   if (s.rig.bus_counters) sum.bus_counters = s.rig.bus_counters();
   sum.wall_s = s.started ? steady_s() - s.t0 : 0.0;
   sum.run_wall_s = s.prior_wall_s + sum.wall_s;
   sum.finished = s.session->done();
   s.fill_results();
-  store::write_curve_csv(s.dir, s.session->history(), s.rig.metric_names);
+  s.write_at_end([&] { store::write_curve_csv(s.dir, s.session->history(), s.rig.metric_names); }, write_error);
   s.progress->finish();
-  if (s.opt.plot) {
+  if (s.opt.plot && write_error.empty()) {
     std::string plot_error;
     if (!store::plot_curve(s.dir / store::kCurveCsvFile, s.dir / store::kCurvePngFile,
                            s.opt.task_name + " / " + s.opt.algorithm_name, s.rig.metric_names, s.rig.primary_metric,
                            plot_error))
       s.progress->message("lsps: warning: no curve.png: " + plot_error);
   }
-  s.events->line("session finished: " + std::to_string(s.session->round()) + " updates, " +
-                 std::to_string(s.session->counters().episodes) + " episodes");
-  write_summary(s.dir, sum);
+  s.note("session finished: " + std::to_string(s.session->round()) + " updates, " +
+         std::to_string(s.session->counters().episodes) + " episodes");
+  s.write_at_end([&] { write_summary(s.dir, sum); }, write_error);
+  if (!write_error.empty()) {
+    s.note("results not all written: " + write_error);
+    throw RunError(ErrorKind::kRun, "the run's results could not all be written: " + write_error +
+                                        "; the rollout log holds every episode logged, resume with --resume");
+  }
   return sum;
 }
 

@@ -96,10 +96,22 @@ RunSummary train(Rig& rig, std::unique_ptr<learner::Learner> learner, const RunO
   if (!learner_error.empty()) run.note("run stopped: " + learner_error);
   if (stopped_by_request) run.note("run stopped on request (signal)");
   deactivate.now();  // before the summary, so that the bus counters include the deactivation
-  RunSummary sum = run.finish(&rt_report);
-  if (!fault_error.empty()) throw RunError(ErrorKind::kRun, "the run stopped: " + fault_error + "; resume it with --resume");
-  if (!learner_error.empty()) throw RunError(ErrorKind::kRun, "the run stopped: " + learner_error);
-  if (stopped_by_request) throw RunError(ErrorKind::kRun, "the run was stopped (signal); resume it with --resume");
+  // The cause of a stop comes first in the error; a failure to write the results is added to it.
+  RunSummary sum;
+  std::string results_error;
+  try {
+    sum = run.finish(&rt_report);
+  } catch (const RunError& e) {
+    results_error = e.what();
+  }
+  const std::string also = results_error.empty() ? "" : "; also: " + results_error;
+  if (!fault_error.empty())
+    throw RunError(ErrorKind::kRun, "the run stopped: " + fault_error + "; resume it with --resume" + also);
+  if (!learner_error.empty())
+    throw RunError(ErrorKind::kRun, "the run stopped: " + learner_error + "; resume it with --resume" + also);
+  if (stopped_by_request)
+    throw RunError(ErrorKind::kRun, "the run was stopped (signal); resume it with --resume" + also);
+  if (!results_error.empty()) throw RunError(ErrorKind::kRun, results_error);
   return sum;
 }
 

@@ -12,6 +12,11 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include "lsps/apps/commands.hpp"
 #include "lsps/apps/train.hpp"
 #include "lsps/learner/store/atomic_file.hpp"
@@ -242,4 +247,63 @@ TEST(Faults, ADamagedByteInTheMiddleOfTheLogLosesThatRecordOnly) {
   EXPECT_EQ(kept.episodes.front().episode_id, clean.episodes[victim + 1].episode_id);
   EXPECT_NE(lsps::learner::store::read_whole_file(dir / "events.log").find("damaged record at byte"), std::string::npos);
   EXPECT_TRUE(j["finished"].get<bool>());
+}
+
+// The disk fills up in the middle of a run. Here a file size limit (RLIMIT_FSIZE, SIGXFSZ ignored)
+// makes the rollout log's append fail with EFBIG, in a child process so that the limit stays
+// there; a real full filesystem (ENOSPC on a small tmpfs) is the VM fault job's (tests/vm/).
+TEST(Faults, ADiskThatFillsUpMidRunNamesTheCauseKeepsEveryLoggedEpisodeAndResumes) {
+  const fs::path dir = fresh_dir("disk_full"), ref = fresh_dir("disk_full_ref");
+  const std::vector<std::string> args_of_run = {
+      "train", "--task", "arm-ik", "--iterations", "30", "--rollouts", "10", "-q", "--set", "arm.joints=10",
+      "--set", "arm.steps=30", "--set", "policy.features=8"};
+  auto with_out = [&](const fs::path& out) {
+    std::vector<std::string> a = args_of_run;
+    a.insert(a.end(), {"--out", out.string()});
+    return a;
+  };
+  ASSERT_EQ(cli(with_out(ref)), 0);
+  const auto ref_log = lsps::learner::store::scan_rollout_log(ref / "rollouts.lsrl");
+  constexpr rlim_t kLimitBytes = 3u << 19;  // 1.5 MiB: the 1 MiB reserve fits, the log does not
+  ASSERT_GT(fs::file_size(ref / "rollouts.lsrl"), kLimitBytes) << "the run must outgrow the limit";
+
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::signal(SIGXFSZ, SIG_IGN);
+    const rlimit lim{kLimitBytes, kLimitBytes};
+    ::setrlimit(RLIMIT_FSIZE, &lim);
+    ::_exit(cli(with_out(dir)));
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 4) << "a failed write stops the run with the run-failure exit code";
+
+  // The cause is in events.log, beside the line that tells the reserve went.
+  const std::string events = lsps::learner::store::read_whole_file(dir / "events.log");
+  EXPECT_NE(events.find("run stopped: cannot append to rollout log"), std::string::npos) << events;
+  EXPECT_NE(events.find("File too large"), std::string::npos) << events;
+  EXPECT_NE(events.find("reserve was given back"), std::string::npos) << events;
+  // The log ends on a whole record (the one that did not fit was cut off again), and the summary
+  // has the true counts: every logged episode, plus the one whose record did not fit.
+  const auto scan = lsps::learner::store::scan_rollout_log(dir / "rollouts.lsrl");
+  EXPECT_EQ(scan.dropped_bytes, 0u);
+  EXPECT_TRUE(scan.damaged.empty());
+  ASSERT_GT(scan.episodes.size(), 20u);
+  const auto j = summary(dir);
+  EXPECT_FALSE(j["finished"].get<bool>());
+  EXPECT_EQ(j["learner"]["episodes"].get<std::size_t>(), scan.episodes.size() + 1);
+  EXPECT_EQ(j["iterations_done"].get<std::size_t>(), scan.episodes.size() / 11);  // 10 samples + 1 evaluation
+  EXPECT_GE(j["iterations_done"].get<int>(), 2);
+  for (const auto& entry : fs::recursive_directory_iterator(dir))
+    EXPECT_NE(entry.path().extension(), ".tmp") << "left behind: " << entry.path();
+  EXPECT_FALSE(fs::exists(dir / ".reserve"));
+  // Every logged episode is the uninterrupted run's, and a resume with room ends where it does.
+  for (std::size_t i = 0; i < scan.episodes.size(); ++i)
+    ASSERT_EQ(scan.episodes[i].theta, ref_log.episodes[i].theta) << "episode " << i;
+  ASSERT_EQ(cli({"train", "--resume", dir.string(), "-q"}), 0);
+  EXPECT_EQ(lsps::learner::store::read_whole_file(dir / "policy.lsps"),
+            lsps::learner::store::read_whole_file(ref / "policy.lsps"));
+  EXPECT_TRUE(summary(dir)["finished"].get<bool>());
 }

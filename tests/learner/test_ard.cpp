@@ -127,6 +127,45 @@ double penalised_marginal(const WeightedActions& d, const LatentPolicy& p, const
   return total;
 }
 
+// The same objective for a fixed mean M, from the data's sufficient statistics: with
+// S = Σ w r rᵀ / s (r = a − Mφ) the sum over the (h, t) terms is
+// −½ (D Σ w log 2πs + Σw · log|Σ| + tr(Σ⁻¹ S)). Independent of the EM code as the direct form is;
+// hundreds of times faster, which the brute-force search needs (it evaluates ~10⁵ points), and
+// checked against the direct form where it is used.
+struct MarginalTerms {
+  Eigen::MatrixXd scatter;
+  double weight_sum = 0.0, log_term = 0.0, scale = 0.0;
+  Eigen::MatrixXd mean;
+};
+
+MarginalTerms marginal_terms(const WeightedActions& d, const Eigen::MatrixXd& mean) {
+  MarginalTerms m;
+  const Eigen::Index dims = mean.rows();
+  m.mean = mean;
+  m.scatter = Eigen::MatrixXd::Zero(dims, dims);
+  m.scale = data_count_reference(d) / d.weights.sum();
+  for (std::size_t h = 0; h < d.actions.size(); ++h)
+    for (Eigen::Index t = 0; t < d.features.cols(); ++t) {
+      const Eigen::VectorXd phi = d.features.col(t);
+      const double s = phi.squaredNorm(), w = d.weights(static_cast<Eigen::Index>(h), t);
+      const Eigen::VectorXd r = d.actions[h].col(t) - mean * phi;
+      m.scatter += (w / s) * r * r.transpose();
+      m.weight_sum += w;
+      m.log_term += w * static_cast<double>(dims) * std::log(2.0 * kPi * s);
+    }
+  return m;
+}
+
+double penalised_marginal(const MarginalTerms& m, const LatentPolicy& p, const Eigen::VectorXd& alpha) {
+  Eigen::MatrixXd unit = p.projection * p.projection.transpose();
+  unit.diagonal() += p.variance;
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(unit);
+  double total = -0.5 * m.scale * (m.log_term + m.weight_sum * std::log(lu.determinant()) +
+                                   (lu.inverse() * m.scatter).trace());
+  for (Eigen::Index k = 0; k < alpha.size(); ++k) total -= 0.5 * alpha(k) * p.projection.col(k).squaredNorm();
+  return total;
+}
+
 // Parameter vector of the brute force: vec(W), then log Ψ_jj (or log σ² once, isotropic).
 Eigen::VectorXd pack(const LatentPolicy& p, NoiseModel noise) {
   const Eigen::Index wn = p.projection.size();
@@ -257,14 +296,19 @@ TEST(Ard, FixedPointAtFixedPrecisionsMaximisesThePenalisedMarginalLikelihood) {
     pol.variance = Eigen::VectorXd::Constant(d, 1.0);
     const Eigen::VectorXd alpha = (Eigen::VectorXd(n) << 0.5, 2.0).finished();
     const ArdPrior prior{alpha, data_count_reference(data)};
-    for (int it = 0; it < 20000; ++it) {
+    int em_steps = 0;
+    for (; em_steps < 20000; ++em_steps) {
       LatentPolicy next;
       ASSERT_TRUE(update_projection_and_variance(data, noise, pol, prior, next).ok);
+      const double change = (next.projection - pol.projection).norm() + (next.variance - pol.variance).norm();
       pol = next;
+      if (change < 1e-15) break;  // at the fixed point (about 1,400 steps here)
     }
     ASSERT_GT(pol.variance.minCoeff(), 0.05) << "boundary maximiser: pick other data";
     const double f_em = penalised_marginal(data, pol, alpha);
-    auto f = [&](const Eigen::VectorXd& x) { return penalised_marginal(data, unpack(pol, noise, x), alpha); };
+    const MarginalTerms terms = marginal_terms(data, pol.mean);  // the brute force varies W, Ψ only
+    ASSERT_NEAR(penalised_marginal(terms, pol, alpha), f_em, 1e-12 * std::abs(f_em));
+    auto f = [&](const Eigen::VectorXd& x) { return penalised_marginal(terms, unpack(pol, noise, x), alpha); };
     // From the EM point: no coordinate improves it.
     const Eigen::VectorXd x_em = pack(pol, noise);
     const Eigen::VectorXd x_local = coordinate_maximise(f, x_em, 0.1, 60);

@@ -35,24 +35,28 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view b
   tmp += ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) fail("cannot create", tmp, errno);
+  // On any failure the temporary goes (a full disk must not be left fuller) and `path` is untouched.
+  const auto give_up = [&](const char* what, int err, bool close_fd) {
+    if (close_fd) ::close(fd);
+    ::unlink(tmp.c_str());
+    fail(what, tmp, err);
+  };
   std::size_t done = 0;
   while (done < bytes.size()) {
     const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
     if (n < 0) {
       if (errno == EINTR) continue;
-      const int err = errno;
-      ::close(fd);
-      fail("cannot write", tmp, err);
+      give_up("cannot write", errno, true);
     }
     done += static_cast<std::size_t>(n);
   }
-  if (::fsync(fd) != 0) {
+  if (::fsync(fd) != 0) give_up("cannot fsync", errno, true);
+  if (::close(fd) != 0) give_up("cannot close", errno, false);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
     const int err = errno;
-    ::close(fd);
-    fail("cannot fsync", tmp, err);
+    ::unlink(tmp.c_str());
+    fail("cannot rename onto", path, err);
   }
-  if (::close(fd) != 0) fail("cannot close", tmp, errno);
-  if (::rename(tmp.c_str(), path.c_str()) != 0) fail("cannot rename onto", path, errno);
   sync_directory(path.parent_path());
 }
 

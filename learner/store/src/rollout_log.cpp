@@ -210,18 +210,31 @@ std::size_t copy_intact_records(const std::filesystem::path& path, const Rollout
   return n;
 }
 
+namespace {
+
+// write(2) until every byte is out; false with errno set on an error.
+bool write_all(int fd, const std::string& bytes) {
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+}  // namespace
+
 RolloutLogWriter RolloutLogWriter::create(const std::filesystem::path& path) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd < 0) io_fail("cannot create rollout log", path);
-  std::FILE* f = ::fdopen(fd, "wb");
-  if (f == nullptr) {
-    ::close(fd);
-    io_fail("cannot open rollout log", path);
-  }
-  RolloutLogWriter w(f, path);
+  RolloutLogWriter w(fd, path, 0);
   const std::string header = file_header();
-  if (std::fwrite(header.data(), 1, header.size(), f) != header.size() || std::fflush(f) != 0)
-    io_fail("cannot write rollout log", path);
+  if (!write_all(fd, header)) io_fail("cannot write rollout log", path);
+  w.bytes_ = header.size();
   w.sync();
   sync_directory(path.parent_path());
   return w;
@@ -230,34 +243,34 @@ RolloutLogWriter RolloutLogWriter::create(const std::filesystem::path& path) {
 RolloutLogWriter RolloutLogWriter::append_after(const std::filesystem::path& path, std::uint64_t valid_bytes) {
   if (::truncate(path.c_str(), static_cast<off_t>(valid_bytes)) != 0)
     io_fail("cannot truncate the torn tail of", path);
-  std::FILE* f = std::fopen(path.c_str(), "ab");
-  if (f == nullptr) io_fail("cannot open rollout log", path);
-  RolloutLogWriter w(f, path);
+  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+  if (fd < 0) io_fail("cannot open rollout log", path);
+  RolloutLogWriter w(fd, path, valid_bytes);
   w.sync();
   return w;
 }
 
 RolloutLogWriter::RolloutLogWriter(RolloutLogWriter&& o) noexcept
-    : file_(o.file_), path_(std::move(o.path_)), records_(o.records_) {
-  o.file_ = nullptr;
+    : fd_(o.fd_), path_(std::move(o.path_)), bytes_(o.bytes_), records_(o.records_) {
+  o.fd_ = -1;
 }
 
 RolloutLogWriter& RolloutLogWriter::operator=(RolloutLogWriter&& o) noexcept {
   if (this != &o) {
-    if (file_ != nullptr) std::fclose(file_);
-    file_ = o.file_;
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = o.fd_;
     path_ = std::move(o.path_);
+    bytes_ = o.bytes_;
     records_ = o.records_;
-    o.file_ = nullptr;
+    o.fd_ = -1;
   }
   return *this;
 }
 
 RolloutLogWriter::~RolloutLogWriter() {
-  if (file_ != nullptr) {
-    std::fflush(file_);
-    ::fdatasync(::fileno(file_));
-    std::fclose(file_);
+  if (fd_ >= 0) {
+    ::fdatasync(fd_);
+    ::close(fd_);
   }
 }
 
@@ -267,17 +280,25 @@ void RolloutLogWriter::append(const LoggedEpisode& e) {
   head.put(kRecordMagic);
   head.put(static_cast<std::uint32_t>(payload.size()));
   const std::uint32_t crc = crc32(payload);
-  // One buffered write of the whole record, then fflush: the kernel has it before the next episode.
+  // The whole record in one write loop: the kernel has it before the next episode.
   std::string record = head.bytes();
   record += payload;
   record.append(reinterpret_cast<const char*>(&crc), sizeof crc);
-  if (std::fwrite(record.data(), 1, record.size(), file_) != record.size() || std::fflush(file_) != 0)
-    io_fail("cannot append to rollout log", path_);
+  if (!write_all(fd_, record)) {
+    const int err = errno;
+    // Cut off what part of the record got out, so that the log ends on a whole record.
+    const bool cut = ::ftruncate(fd_, static_cast<off_t>(bytes_)) == 0;
+    throw std::runtime_error("cannot append to rollout log " + path_.string() + ": " + std::strerror(err) +
+                             (cut ? " (the log holds its " + std::to_string(records_) +
+                                        " earlier records intact)"
+                                  : " (the partial record stays; a resume drops it)"));
+  }
+  bytes_ += record.size();
   ++records_;
 }
 
 void RolloutLogWriter::sync() {
-  if (std::fflush(file_) != 0 || ::fdatasync(::fileno(file_)) != 0) io_fail("cannot sync rollout log", path_);
+  if (::fdatasync(fd_) != 0) io_fail("cannot sync rollout log", path_);
 }
 
 }  // namespace lsps::learner::store

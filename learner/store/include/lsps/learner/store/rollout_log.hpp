@@ -8,7 +8,6 @@
 #pragma once
 
 #include <cstdint>
-#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -61,16 +60,20 @@ class RolloutLogWriter {
   RolloutLogWriter& operator=(const RolloutLogWriter&) = delete;
   ~RolloutLogWriter();
 
-  // Appends one record and hands it to the kernel (fflush). Throws on an I/O error.
+  // Appends one record and hands it to the kernel (one write(2) loop). Throws on an I/O error;
+  // a record that did not fit (disk full, file size limit) is cut off again, so the log stays a
+  // sequence of whole records and the error says how many.
   void append(const LoggedEpisode& e);
   // fdatasync: the records survive a power loss too (called once per iteration).
   void sync();
   std::uint64_t records_written() const { return records_; }
 
  private:
-  RolloutLogWriter(std::FILE* f, std::filesystem::path path) : file_(f), path_(std::move(path)) {}
-  std::FILE* file_ = nullptr;
+  RolloutLogWriter(int fd, std::filesystem::path path, std::uint64_t bytes)
+      : fd_(fd), path_(std::move(path)), bytes_(bytes) {}
+  int fd_ = -1;
   std::filesystem::path path_;
+  std::uint64_t bytes_ = 0;  // file size after the last whole record
   std::uint64_t records_ = 0;
 };
 

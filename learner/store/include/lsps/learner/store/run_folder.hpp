@@ -5,7 +5,6 @@
 
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
 #include <stdexcept>
 #include <string>
 
@@ -19,6 +18,7 @@ inline constexpr const char* kEventsFile = "events.log";
 inline constexpr const char* kCurveCsvFile = "curve.csv";
 inline constexpr const char* kCurvePngFile = "curve.png";
 inline constexpr const char* kLockFile = ".lock";
+inline constexpr const char* kReserveFile = ".reserve";
 
 // policies/policy-NNNNNN.lsps of `version`.
 std::filesystem::path policy_path(const std::filesystem::path& dir, std::uint64_t version);
@@ -41,15 +41,43 @@ class FolderLock {
   int fd_ = -1;
 };
 
-// events.log: one UTC-stamped line per event, flushed at once.
+// DIR/.reserve: disk space set aside while a session runs (posix_fallocate), so that a disk that
+// fills up mid-run can still take the lines that report it: when a write fails, the run gives the
+// reserve back and writes the event line, the curve and the summary with the true counts. Removed
+// when the object goes; a kill -9 leaves it, and the next session takes it over.
+class DiskReserve {
+ public:
+  static constexpr std::uint64_t kDefaultBytes = 1u << 20;
+  // Throws std::runtime_error when the disk cannot hold `bytes` more (the session must not start).
+  explicit DiskReserve(const std::filesystem::path& dir, std::uint64_t bytes = kDefaultBytes);
+  ~DiskReserve();
+  DiskReserve(const DiskReserve&) = delete;
+  DiskReserve& operator=(const DiskReserve&) = delete;
+
+  // Frees the space; true when it was still held.
+  bool release() noexcept;
+  bool held() const noexcept { return held_; }
+
+ private:
+  std::filesystem::path path_;
+  bool held_ = false;
+};
+
+// events.log: one UTC-stamped line per event, each one write(2) to an O_APPEND file (a kill -9
+// never leaves half a line from us). A line that cannot be written is reported, never thrown: the
+// event log is how a failure is told, so it must not become one.
 class EventLog {
  public:
   explicit EventLog(const std::filesystem::path& path);
-  void line(const std::string& text);
-  bool ok() const { return static_cast<bool>(out_); }
+  ~EventLog();
+  EventLog(const EventLog&) = delete;
+  EventLog& operator=(const EventLog&) = delete;
+  // False when the line could not be written (disk full, no file).
+  bool line(const std::string& text) noexcept;
+  bool ok() const noexcept { return fd_ >= 0; }
 
  private:
-  std::ofstream out_;
+  int fd_ = -1;
 };
 
 }  // namespace lsps::learner::store
