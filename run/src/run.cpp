@@ -349,6 +349,8 @@ bool Run::done() const { return s_->session->done(); }
 
 void Run::note(const std::string& text) { s_->note(text); }
 
+void Run::skip_plot() { s_->opt.plot = false; }
+
 const learner::LearningSession& Run::session() const { return *s_->session; }
 const RunOptions& Run::options() const { return s_->opt; }
 

@@ -94,7 +94,10 @@ RunSummary train(Rig& rig, std::unique_ptr<learner::Learner> learner, const RunO
 
   if (!fault_error.empty()) run.note("run stopped: " + fault_error);
   if (!learner_error.empty()) run.note("run stopped: " + learner_error);
-  if (stopped_by_request) run.note("run stopped on request (signal)");
+  if (stopped_by_request) {
+    run.note("run stopped on request (signal)");
+    run.skip_plot();
+  }
   deactivate.now();  // before the summary, so that the bus counters include the deactivation
   // The cause of a stop comes first in the error; a failure to write the results is added to it.
   RunSummary sum;

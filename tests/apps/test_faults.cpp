@@ -307,3 +307,20 @@ TEST(Faults, ADiskThatFillsUpMidRunNamesTheCauseKeepsEveryLoggedEpisodeAndResume
             lsps::learner::store::read_whole_file(ref / "policy.lsps"));
   EXPECT_TRUE(summary(dir)["finished"].get<bool>());
 }
+
+// The curve plot of a run in a folder whose name has a quote, and of a run without evaluations
+// (every eval_return is nan): both used to end without curve.png (gnuplot's quoting, and a plot
+// of a column with no finite point).
+TEST(Faults, AQuoteInTheFolderNameOrNoEvaluationsStillGivesACurvePng) {
+  const fs::path quoted = fresh_dir("it's");
+  ASSERT_EQ(cli(small_arm(quoted)), 0);
+  ASSERT_TRUE(fs::exists(quoted / "curve.png"));
+  EXPECT_EQ(lsps::learner::store::read_whole_file(quoted / "curve.png").substr(1, 3), "PNG");
+  const fs::path no_eval = fresh_dir("no_eval");
+  std::vector<std::string> args = small_arm(no_eval);
+  args.insert(args.end(), {"--set", "run.evaluate=false"});
+  ASSERT_EQ(cli(args), 0);
+  ASSERT_TRUE(fs::exists(no_eval / "curve.png"));
+  EXPECT_EQ(lsps::learner::store::read_whole_file(no_eval / "curve.png").substr(1, 3), "PNG");
+  EXPECT_FALSE(fs::exists(no_eval / "curve.png.gp"));
+}

@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <cstdint>
 #include <cstdlib>
 #include <fstream>
@@ -139,6 +141,45 @@ TEST(FilmstripVisualizer, UnreachableDisplayIsAClearError) {
   const FilmstripResult r = write_reference_filmstrip(runner, o);
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.message.find("filmstrip: "), std::string::npos) << r.message;
+  std::ifstream png(o.output_png);
+  EXPECT_FALSE(png.good());
+}
+
+
+// A tool that hangs (here an ImageMagick `import` that never returns, first on PATH) must not hang
+// the filmstrip: each attempt is killed at total_timeout_s with everything it started, the second
+// timeout is a clear error, and no process of the attempt is left behind.
+TEST(FilmstripVisualizer, AHangingToolEndsInAClearErrorWithinTheBound) {
+  const std::filesystem::path bin = ::testing::TempDir() + "hanging_tools";
+  std::filesystem::create_directories(bin);
+  const std::string marker = "lsps-hanging-import-" + std::to_string(::getpid());
+  {
+    std::ofstream tool(bin / "import");
+    tool << "#!/bin/bash\nexec -a " << marker << " sleep 1000\n";
+  }
+  std::filesystem::permissions(bin / "import", std::filesystem::perms::owner_all);
+  const std::string old_path = std::getenv("PATH") ? std::getenv("PATH") : "";
+  ::setenv("PATH", (bin.string() + ":" + old_path).c_str(), 1);
+
+  OneLegStandRunner runner;
+  FilmstripOptions o;
+  o.mode = FilmstripMode::kVisualizer;
+  o.frames = 2;
+  o.total_timeout_s = 4.0;
+  o.output_png = ::testing::TempDir() + "nao_hanging_tool.png";
+  o.work_dir = ::testing::TempDir() + "nao_hanging_tool.frames";
+  std::remove(o.output_png.c_str());
+  const auto t0 = std::chrono::steady_clock::now();
+  const FilmstripResult r = write_reference_filmstrip(runner, o);
+  const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ::setenv("PATH", old_path.c_str(), 1);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.message.find("did not finish within 4 s, 2 times"), std::string::npos) << r.message;
+  // Two attempts of 4 s and the episode before them; far below the 180 s of the old hang.
+  EXPECT_LT(elapsed_s, 60.0);
+  // "[l]sps-..." matches the tool's command line, not that of the shell running pgrep.
+  EXPECT_NE(std::system(("pgrep -f '[l]" + marker.substr(1) + "' >/dev/null").c_str()), 0)
+      << "a hung tool was left running";
   std::ifstream png(o.output_png);
   EXPECT_FALSE(png.good());
 }

@@ -30,3 +30,14 @@ if(TARGET lsps AND TARGET lsps-drive-emu AND TARGET lsps_sim_nao)
             0.5 4 2)
   set_tests_properties(hil_nao_can_vm PROPERTIES LABELS vm TIMEOUT 280 RUN_SERIAL TRUE)
 endif()
+
+# The fault-injection test of issue 15: lsps train over vcan against lsps-drive-emu while garbage
+# and error frames are sent, the emulator is stopped, killed and restarted; a run stopped with
+# SIGTERM and resumed; a run whose disk fills up (a small tmpfs) and is resumed
+# (guest-faults.sh, check-faults.py).
+if(TARGET lsps AND TARGET lsps-drive-emu)
+  add_test(NAME faults_can_vm
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/faults-test.sh ${CMAKE_CURRENT_BINARY_DIR}/faults
+            $<TARGET_FILE:lsps> $<TARGET_FILE:lsps-drive-emu> ${PROJECT_SOURCE_DIR}/apps/configs/arm-ik.toml)
+  set_tests_properties(faults_can_vm PROPERTIES LABELS vm TIMEOUT 480 RUN_SERIAL TRUE)
+endif()

@@ -2,16 +2,21 @@
 // renderer (filmstrip_headless.cpp, filmstrip_visualizer.cpp).
 #include "lsps/sim/filmstrip.hpp"
 
+#include <signal.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <functional>
 #include <map>
+#include <thread>
 
 #include "filmstrip_render.hpp"
 
@@ -19,12 +24,38 @@ namespace lsps::sim {
 
 namespace detail {
 
-bool run_shell(const std::string& command) { return std::system(command.c_str()) == 0; }
-
 std::string shell_quote(const std::string& text) {
   std::string q = "'";
   for (char c : text) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
+}
+
+// Each tool (gnuplot, ImageMagick) gets 60 s, then SIGKILL: a tool that hangs on a busy machine
+// ends as a failed command, never as a hung run. `exec` makes the shell become the tool (every
+// command here is one tool with redirections), and the tool stays in our process group, so the
+// visualizer's watchdog (filmstrip_visualizer.cpp) takes it down with the rest.
+bool run_shell(const std::string& command) {
+  constexpr auto kToolTimeout = std::chrono::seconds(60);
+  const std::string line = "exec " + command;
+  const pid_t pid = ::fork();
+  if (pid < 0) return false;
+  if (pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", line.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + kToolTimeout;
+  int status = 0;
+  for (;;) {
+    const pid_t done = ::waitpid(pid, &status, WNOHANG);
+    if (done == pid) return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    if (done < 0 && errno != EINTR) return false;
+    if (std::chrono::steady_clock::now() > deadline) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
 }
 
 }  // namespace detail

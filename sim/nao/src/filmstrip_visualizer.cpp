@@ -7,6 +7,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -206,10 +208,12 @@ std::string join_frames(const std::vector<std::string>& frames, const std::vecto
   return "joining the frames failed (ImageMagick montage; see " + dir + "/montage.log)";
 }
 
-}  // namespace
-
-std::string render_visualizer(NaoSystem& sys, const std::vector<KeyFrame>& keys,
-                              const FilmstripOptions& o, const std::string& dir) {
+// The whole rendering, in the calling process: Xvfb, the visualizer and ImageMagick each wait on
+// the others, and some of those waits (the Visualizer's handshake and drawFrameNow's pipe writes,
+// an `import` that grabs the X server) have no timeout of their own. render_visualizer below runs
+// this in a child process it can kill.
+std::string render_here(NaoSystem& sys, const std::vector<KeyFrame>& keys, const FilmstripOptions& o,
+                        const std::string& dir) {
   OwnXvfb xvfb;
   std::string display = o.display;
   if (display.empty()) {
@@ -290,6 +294,93 @@ std::string render_visualizer(NaoSystem& sys, const std::vector<KeyFrame>& keys,
     return std::string("visualizer failed (simbody-visualizer, OpenGL): ") + e.what();
   }
   return join_frames(frames_png(dir, keys.size()), keys, o, dir);
+}
+
+// One attempt in a child process of its own process group, so that Xvfb, simbody-visualizer and
+// every ImageMagick command it starts go with it. Returns the child's message ("" = done), or
+// sets `timed_out` after killing the group at the deadline.
+std::string render_in_child(NaoSystem& sys, const std::vector<KeyFrame>& keys, const FilmstripOptions& o,
+                            const std::string& dir, bool& timed_out) {
+  timed_out = false;
+  int fds[2];
+  if (::pipe(fds) != 0) return "pipe() failed";
+  std::fflush(nullptr);  // nothing buffered is written twice
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    return "fork() failed";
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    ::setpgid(0, 0);
+    std::string message;
+    try {
+      message = render_here(sys, keys, o, dir);
+    } catch (const std::exception& e) {
+      message = std::string("visualizer failed: ") + e.what();
+    } catch (...) {
+      message = "visualizer failed";
+    }
+    const std::size_t n = std::min<std::size_t>(message.size(), 4000);  // well under a pipe's buffer
+    if (n > 0 && ::write(fds[1], message.data(), n) < 0) message = "?";
+    ::_exit(message.empty() ? 0 : 1);  // no atexit handlers, no destructors of the parent's objects
+  }
+  ::close(fds[1]);
+  ::setpgid(pid, pid);  // also from this side: no race with the child's own call
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::milliseconds(static_cast<long>(std::max(1.0, o.total_timeout_s) * 1e3));
+  int status = 0;
+  for (;;) {
+    const pid_t done = ::waitpid(pid, &status, WNOHANG);
+    if (done == pid) break;
+    if (done < 0 && errno != EINTR) {
+      ::close(fds[0]);
+      return "waitpid() failed";
+    }
+    if (std::chrono::steady_clock::now() > deadline) {
+      ::killpg(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      timed_out = true;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ::killpg(pid, SIGKILL);  // anything of the group still alive (a stray Xvfb or visualizer)
+  std::string message;
+  if (!timed_out) {
+    char buf[512];
+    for (ssize_t n; (n = ::read(fds[0], buf, sizeof buf)) > 0;) message.append(buf, static_cast<std::size_t>(n));
+    if (message.empty() && !(WIFEXITED(status) && WEXITSTATUS(status) == 0))
+      message = "the visualizer renderer died (" +
+                (WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status))
+                                     : "exit " + std::to_string(WEXITSTATUS(status))) + ")";
+  }
+  ::close(fds[0]);
+  return message;
+}
+
+}  // namespace
+
+// Every wait is bounded: an attempt that has not finished by options.total_timeout_s is killed
+// with all it started, and tried once more (a machine busy with other work can starve the software
+// renderer); a second timeout is a clear error.
+std::string render_visualizer(NaoSystem& sys, const std::vector<KeyFrame>& keys, const FilmstripOptions& o,
+                              const std::string& dir) {
+  constexpr int kAttempts = 2;
+  for (int attempt = 1;; ++attempt) {
+    bool timed_out = false;
+    const std::string message = render_in_child(sys, keys, o, dir, timed_out);
+    if (!timed_out) return message;
+    if (attempt == kAttempts) {
+      char text[200];
+      std::snprintf(text, sizeof text,
+                    "the visualizer filmstrip did not finish within %.0f s, %d times (Xvfb, simbody-visualizer and "
+                    "ImageMagick were killed; logs in ",
+                    o.total_timeout_s, kAttempts);
+      return text + dir + ")";
+    }
+  }
 }
 
 }  // namespace lsps::sim::detail

@@ -66,6 +66,9 @@ class Run {
 
   // A line in the run's events.log (UTC-stamped).
   void note(const std::string& text);
+  // finish() leaves curve.png out (a run stopped by Ctrl-C / SIGTERM ends at once; gnuplot can take
+  // seconds on a slow machine; the resumed run draws the whole curve at its end).
+  void skip_plot();
 
   const learner::LearningSession& session() const;
   const RunOptions& options() const;

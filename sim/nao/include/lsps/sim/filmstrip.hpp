@@ -36,6 +36,7 @@ struct FilmstripOptions {
   bool time_labels = true;        // "t = 0.80 s" under each frame
   std::string display;            // kVisualizer: an X display to use (e.g. ":0"); "" = own Xvfb
   double render_timeout_s = 20.0; // kVisualizer: per frame, until two grabs agree
+  double total_timeout_s = 90.0;  // kVisualizer: one whole attempt (killed after it, tried once more)
 };
 
 struct FilmstripResult {
