@@ -6,7 +6,8 @@ add_library(lsps_store STATIC
   src/rollout_log.cpp
   src/policy_file.cpp
   src/learning_curve.cpp
-  src/run_folder.cpp)
+  src/run_folder.cpp
+  src/crash_point.cpp)
 add_library(lsps::store ALIAS lsps_store)
 set_target_properties(lsps_store PROPERTIES EXPORT_NAME store)
 target_include_directories(lsps_store PUBLIC

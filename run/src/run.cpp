@@ -9,6 +9,7 @@
 
 #include "lsps/hal/clock.hpp"
 #include "lsps/learner/store/atomic_file.hpp"
+#include "lsps/learner/store/crash_point.hpp"
 #include "lsps/learner/store/learning_curve.hpp"
 #include "lsps/learner/store/policy_file.hpp"
 #include "lsps/learner/store/rollout_log.hpp"
@@ -103,7 +104,9 @@ struct Run::State {
   void save_policy() {
     const store::PolicyFile p = store::policy_snapshot(session->learner(), opt.task_name, opt.algorithm_name);
     store::write_policy_file(store::policy_path(dir, p.version), p);
+    store::crash_point("policy-numbered");
     store::write_policy_file(dir / store::kLatestPolicyFile, p);
+    store::crash_point("policy-latest");
   }
 
   void fill_results() {
@@ -243,7 +246,9 @@ Run::Run(Rig& rig, std::unique_ptr<learner::Learner> learner, const RunOptions& 
     } else {
       if (options.resume) s.events->line("resume: no rollout was logged yet; the run starts afresh");
       if (!options.settings_text.empty()) store::write_file_atomically(dir / store::kSettingsFile, options.settings_text);
+      store::crash_point("settings");
       s.log = std::make_unique<store::RolloutLogWriter>(store::RolloutLogWriter::create(dir / store::kRolloutLogFile));
+      store::crash_point("log-created");
       s.save_policy();
       s.events->line("new run: task " + options.task_name + ", algorithm " + options.algorithm_name + ", backend " +
                      options.backend_name);
@@ -300,6 +305,7 @@ bool Run::learner_poll() {
       e.wall_s = s.prior_wall_s + (steady_s() - s.t0);
       const learner::LearningSession::Event ev = s.session->accept(e);
       s.log->append(e);
+      store::crash_point("log-append");
       if (ev.rejected) {
         s.events->line(ev.message);
         s.progress->message("lsps: " + ev.message);
@@ -320,6 +326,7 @@ bool Run::learner_poll() {
       }
       if (ev.updated || ev.evaluation_recorded) {
         store::write_curve_csv(s.dir, s.session->history(), s.rig.metric_names);
+        store::crash_point("curve");
         const double elapsed = std::max(1e-9, steady_s() - s.t0);
         const double rate = static_cast<double>(s.session->counters().samples_used - s.samples_before) / elapsed;
         const learner::IterationPoint& p = s.session->history()[static_cast<std::size_t>(s.session->round())];

@@ -128,3 +128,78 @@ TEST(KillResume, AKilledRunResumesToExactlyTheUninterruptedResult) {
   EXPECT_NE(read_whole_file(victim / "events.log").find("resume: replayed"), std::string::npos);
   fs::remove_all(base);
 }
+
+// The crash matrix: kill -9 exactly at each write boundary of the run folder (crash_point.hpp):
+// right after settings.toml, after the log's header, after a rollout's append (the first, one
+// in the middle, and the very last), after policies/policy-N and after policy.lsps (the initial
+// policy, a middle update, the last update), after curve.csv. Every resume ends byte-identical to
+// the uninterrupted run: the same final policy, every numbered policy, the curve, and the log's
+// episodes in order.
+namespace {
+
+pid_t spawn_crashing(const std::vector<std::string>& args, const std::string& crash_at) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setenv("LSPS_CRASH_AT", crash_at.c_str(), 1);
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1);
+    ::dup2(null, 2);
+    ::execv(LSPS_BINARY, argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+std::vector<std::string> matrix_args(const fs::path& out) {
+  return {LSPS_BINARY, "train", "--task", "arm-ik", "--iterations", "8", "--rollouts", "6", "--seed", "4",
+          "--set", "arm.joints=6", "--set", "arm.steps=20", "--set", "policy.features=6", "--quiet",
+          "--out", out.string()};
+}
+
+}  // namespace
+
+TEST(KillResume, AKillAtEveryWriteBoundaryResumesToTheUninterruptedRun) {
+  const fs::path base = fs::temp_directory_path() / ("lsps_crash_matrix_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  fs::create_directories(base);
+  const fs::path ref = base / "reference";
+  ASSERT_EQ(wait_exit(spawn(matrix_args(ref))), 0);
+  const RolloutLogScan full = scan_rollout_log(ref / "rollouts.lsrl");
+  const std::size_t records = full.episodes.size();
+  ASSERT_GT(records, 40u);
+  const std::vector<std::string> points = {
+      "settings:1",        "log-created:1",    "log-append:1",         "log-append:" + std::to_string(records / 2),
+      "log-append:" + std::to_string(records), "policy-numbered:1",    "policy-numbered:5",
+      "policy-numbered:9", "policy-latest:1",  "policy-latest:5",      "policy-latest:9",
+      "curve:1",           "curve:7"};
+  for (const std::string& point : points) {
+    SCOPED_TRACE(point);
+    std::string name = point;
+    for (char& c : name)
+      if (c == ':') c = '_';
+    const fs::path dir = base / name;
+    ASSERT_EQ(wait_exit(spawn_crashing(matrix_args(dir), point)), -SIGKILL) << "no kill at " << point;
+    ASSERT_EQ(wait_exit(spawn({LSPS_BINARY, "train", "--resume", dir.string(), "--quiet"})), 0);
+    EXPECT_EQ(read_whole_file(dir / "policy.lsps"), read_whole_file(ref / "policy.lsps"));
+    for (int v = 0; v <= 8; ++v) {
+      char file[32];
+      std::snprintf(file, sizeof file, "policy-%06d.lsps", v);
+      EXPECT_EQ(read_whole_file(dir / "policies" / file), read_whole_file(ref / "policies" / file)) << file;
+    }
+    EXPECT_EQ(column(dir / "curve.csv", 3), column(ref / "curve.csv", 3));
+    EXPECT_EQ(column(dir / "curve.csv", 4), column(ref / "curve.csv", 4));
+    const RolloutLogScan resumed = scan_rollout_log(dir / "rollouts.lsrl");
+    EXPECT_TRUE(resumed.damaged.empty());
+    ASSERT_EQ(resumed.episodes.size(), records);
+    for (std::size_t i = 0; i < records; ++i) {
+      ASSERT_EQ(resumed.episodes[i].theta, full.episodes[i].theta) << "episode " << i;
+      ASSERT_EQ(resumed.episodes[i].rewards, full.episodes[i].rewards) << "episode " << i;
+    }
+    const auto summary = nlohmann::json::parse(read_whole_file(dir / "summary.json"));
+    EXPECT_TRUE(summary["finished"].get<bool>());
+  }
+  fs::remove_all(base);
+}
