@@ -24,11 +24,12 @@ fi
 joints=6
 now_s() { date +%s; }
 start_s=$(now_s)
-# A small deterministic random number generator (awk's srand/rand), one draw per call.
+# A small deterministic random number generator (awk's srand/rand): next_rand BOUND sets R to an
+# integer in [0, BOUND). Not a $(...) function: the draw counter must survive the call.
 draws=0
-rand_below() {  # $1: bound; prints an integer in [0, bound)
+next_rand() {
   draws=$((draws + 1))
-  awk -v s="$seed" -v d="$draws" -v b="$1" 'BEGIN { srand(s * 7919 + d); print int(rand() * b) }'
+  R=$(awk -v s="$seed" -v d="$draws" -v b="$1" 'BEGIN { srand(s * 7919 + d); print int(rand() * b) }')
 }
 log() { echo "$(( $(now_s) - start_s )) $*" >> "$out/injections.txt"; }
 
@@ -75,7 +76,8 @@ start_emu
 start_train
 last_size=0
 last_growth_s=$(now_s)
-next_fault_s=$(( $(now_s) + 4 + $(rand_below 12) ))
+next_rand 12
+next_fault_s=$(( $(now_s) + 4 + R ))
 next_rss_s=$(now_s)
 : > "$out/rss.txt"
 while [ $(( $(now_s) - start_s )) -lt "$duration_s" ]; do
@@ -103,8 +105,10 @@ while [ $(( $(now_s) - start_s )) -lt "$duration_s" ]; do
     next_rss_s=$((t + 5))
   fi
   [ "$t" -lt "$next_fault_s" ] && continue
-  next_fault_s=$((t + 4 + $(rand_below 12)))
-  case $(rand_below 4) in
+  next_rand 12
+  next_fault_s=$((t + 4 + R))
+  next_rand 4
+  case $R in
     0)
       log garbage
       cansend vcan0 000#0102
@@ -114,7 +118,8 @@ while [ $(( $(now_s) - start_s )) -lt "$duration_s" ]; do
       cansend vcan0 20000040#0000000000000000
       ;;
     1)
-      pause_ms=$((200 + $(rand_below 1800)))
+      next_rand 1800
+      pause_ms=$((200 + R))
       log "stop-emulator $pause_ms"
       kill -STOP "$emu_pid"
       sleep "$(awk -v m="$pause_ms" 'BEGIN { print m / 1000 }')"

@@ -8,7 +8,8 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 out=$1 duration=${2:-3600} seed=${3:-1}
+# LSPS_BIN / EMU_BIN: other binaries (e.g. copies, so that a rebuild during the hour changes nothing).
 "$root/tests/vm/run-vm.sh" --out "$out" --job "$here/guest-soak.sh" --timeout $((duration + 600)) -- \
-  "$root/build/release/apps/lsps" "$root/build/release/sim/drive_emulator/lsps-drive-emu" \
+  "${LSPS_BIN:-$root/build/release/apps/lsps}" "${EMU_BIN:-$root/build/release/sim/drive_emulator/lsps-drive-emu}" \
   "$root/apps/configs/arm-ik.toml" "$duration" "$seed"
 python3 "$here/check-soak.py" "$out" | tee "$out/checks.txt"
