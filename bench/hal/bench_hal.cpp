@@ -24,7 +24,7 @@ can::MitCodec make_codec(int joints) {
 
 static void BM_MitEncodeCommand(benchmark::State& state) {
   const can::MitCodec codec = make_codec(1);
-  can::DriveCommand cmd{0.3, -1.0, 20.0, 0.5, 0.1};
+  lsps::hal::MitCommand cmd{0.3, -1.0, 20.0, 0.5, 0.1};
   can::Frame f;
   for (auto _ : state) {
     codec.encode_command(0, cmd, f);

@@ -43,7 +43,7 @@ class LaggingServoBus final : public hal::JointBus {
   hal::BusStatus write(const hal::JointCommand& cmd) noexcept override {
     for (int j = 0; j < kJoints; ++j) {
       const auto k = static_cast<std::size_t>(j);
-      const double dq = 0.6 * (cmd.position_rad[k] - state_.position_rad[k]);
+      const double dq = 0.6 * (cmd.joint[k].position_rad - state_.position_rad[k]);
       state_.velocity_rad_s[k] = dq / kPeriod_s;
       state_.position_rad[k] += dq;
     }

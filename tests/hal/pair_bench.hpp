@@ -95,11 +95,11 @@ struct PairBench {
 
   void set_all(double q_rad, double kp, double kd) {
     for (int j = 0; j < opt.joints; ++j) {
-      cmd.position_rad[j] = q_rad;
-      cmd.velocity_rad_s[j] = 0.0;
-      cmd.kp_Nm_per_rad[j] = kp;
-      cmd.kd_Nm_s_per_rad[j] = kd;
-      cmd.torque_ff_Nm[j] = 0.0;
+      cmd.joint[j].position_rad = q_rad;
+      cmd.joint[j].velocity_rad_s = 0.0;
+      cmd.joint[j].kp_Nm_per_rad = kp;
+      cmd.joint[j].kd_Nm_s_per_rad = kd;
+      cmd.joint[j].torque_ff_Nm = 0.0;
     }
   }
 

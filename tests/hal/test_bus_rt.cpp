@@ -134,7 +134,7 @@ TEST(BusRt, ExecutorHoldsTheSafePostureWithinTwoCyclesOfSilentDrives) {
     } else if (ts == lsps::rt::TickStatus::kFault) {
       tick_of_fault = k;
     }
-    for (int j = 0; j < o.joints; ++j) b.cmd.position_rad[j] = q_cmd(j);
+    for (int j = 0; j < o.joints; ++j) b.cmd.joint[j].position_rad = q_cmd(j);
   }
   ASSERT_GE(tick_of_fault, stop_at);
   EXPECT_LE(tick_of_fault - stop_at + 1, 2) << "safe posture within 2 cycles of the first silent one";

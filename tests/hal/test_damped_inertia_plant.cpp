@@ -19,9 +19,9 @@ TEST(DampedInertiaPlant, MatchesTheClosedFormStepResponse) {
   j.position_rad = q0;
   DampedInertiaPlant plant(1, j);
   ServoTarget t;
-  t.position_rad = q_star;
-  t.kp_Nm_per_rad = kp;
-  t.kd_Nm_s_per_rad = kd;
+  t.command.position_rad = q_star;
+  t.command.kp_Nm_per_rad = kp;
+  t.command.kd_Nm_s_per_rad = kd;
   t.enabled = true;
   const double wn = std::sqrt(kp / I), zeta = (b + kd) / (2 * std::sqrt(kp * I));
   ASSERT_LT(zeta, 1.0);
@@ -43,8 +43,8 @@ TEST(DampedInertiaPlant, TorqueClampGivesConstantAcceleration) {
   j.damping_Nm_s_per_rad = 0.0;
   DampedInertiaPlant plant(1, j);
   ServoTarget t;
-  t.position_rad = 100.0;  // far away: the servo saturates at the clamp for the whole run
-  t.kp_Nm_per_rad = 500.0;
+  t.command.position_rad = 100.0;  // far away: the servo saturates at the clamp for the whole run
+  t.command.kp_Nm_per_rad = 500.0;
   t.torque_min_Nm = -2.0;
   t.torque_max_Nm = 2.0;
   t.enabled = true;
@@ -61,8 +61,8 @@ TEST(DampedInertiaPlant, DisabledDriveOnlyDamps) {
   j.velocity_rad_s = 1.0;
   DampedInertiaPlant plant(1, j);
   ServoTarget t;
-  t.kp_Nm_per_rad = 100;  // ignored while disabled
-  t.position_rad = 5;
+  t.command.kp_Nm_per_rad = 100;  // ignored while disabled
+  t.command.position_rad = 5;
   for (int k = 0; k < 500; ++k) plant.step(&t, 0.001);
   // v(t) = v0 exp(-b t / I), q(t) = v0 I / b (1 - exp(-b t / I))
   EXPECT_NEAR(plant.velocity_rad_s(0), std::exp(-0.2 * 0.5 / 0.1), 1e-10);

@@ -54,7 +54,7 @@ TEST(MitCodec, RejectsBadConfigurations) {
 TEST(MitCodec, EncodesWithEachJointsRanges) {
   can::MitCodec codec;
   ASSERT_EQ(codec.configure(two_joints()), nullptr);
-  can::DriveCommand cmd;
+  lsps::hal::MitCommand cmd;
   cmd.position_rad = 1.0;
   cmd.kp_Nm_per_rad = 250.0;
   cmd.kd_Nm_s_per_rad = 5.0;
@@ -74,7 +74,7 @@ TEST(MitCodec, EncodesWithEachJointsRanges) {
   cmd.velocity_rad_s = 0;
   cmd.torque_ff_Nm = INFINITY;
   EXPECT_EQ(codec.encode_command(0, cmd, f), can::EncodeStatus::kNonFinite);
-  EXPECT_EQ(codec.encode_command(2, can::DriveCommand{}, f), can::EncodeStatus::kBadJoint);
+  EXPECT_EQ(codec.encode_command(2, lsps::hal::MitCommand{}, f), can::EncodeStatus::kBadJoint);
   ASSERT_EQ(codec.encode_special(0, can::SpecialCommand::kSetZero, f), can::EncodeStatus::kOk);
   EXPECT_EQ(f.can_id, 1U);
   EXPECT_EQ(mit::special_of(f), mit::Special::kSetZero);

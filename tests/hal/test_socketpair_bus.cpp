@@ -167,9 +167,9 @@ TEST(SocketpairBus, TwoInterfacesWithTheSameNodeIdsMapByInterface) {
   o.interfaces = 2;
   PairBench b(o);
   for (int j = 0; j < o.joints; ++j) {
-    b.cmd.position_rad[j] = 0.02 * j - 0.2;  // a different target per joint
-    b.cmd.kp_Nm_per_rad[j] = 20.0;
-    b.cmd.kd_Nm_s_per_rad[j] = 0.5;
+    b.cmd.joint[j].position_rad = 0.02 * j - 0.2;  // a different target per joint
+    b.cmd.joint[j].kp_Nm_per_rad = 20.0;
+    b.cmd.joint[j].kd_Nm_s_per_rad = 0.5;
   }
   for (int k = 0; k < 400; ++k) ASSERT_EQ(b.cycle(), BusStatus::kOk);
   for (int j = 0; j < o.joints; ++j) EXPECT_NEAR(b.state.position_rad[j], 0.02 * j - 0.2, 2e-3) << j;
@@ -180,7 +180,7 @@ TEST(SocketpairBus, NonFiniteCommandsAreRejectedAndNotSent) {
   o.joints = 3;
   PairBench b(o);
   b.set_all(0.0, 1.0, 0.1);
-  b.cmd.kp_Nm_per_rad[1] = std::nan("");
+  b.cmd.joint[1].kp_Nm_per_rad = std::nan("");
   EXPECT_EQ(b.bus.write(b.cmd), BusStatus::kError);
   EXPECT_EQ(b.bus.counters().rejected_commands, 1U);
   EXPECT_EQ(b.bus.counters().frames_sent, 2U);

@@ -151,11 +151,11 @@ struct VcanBench {
   }
   void set_all(double q, double kp, double kd) {
     for (int j = 0; j < cmd.joints; ++j) {
-      cmd.position_rad[j] = q;
-      cmd.velocity_rad_s[j] = 0;
-      cmd.kp_Nm_per_rad[j] = kp;
-      cmd.kd_Nm_s_per_rad[j] = kd;
-      cmd.torque_ff_Nm[j] = 0;
+      cmd.joint[j].position_rad = q;
+      cmd.joint[j].velocity_rad_s = 0;
+      cmd.joint[j].kp_Nm_per_rad = kp;
+      cmd.joint[j].kd_Nm_s_per_rad = kd;
+      cmd.joint[j].torque_ff_Nm = 0;
     }
   }
   BusStatus cycle(std::int64_t budget_ns = 500'000'000) {
@@ -377,7 +377,7 @@ TEST(Vcan, StoppingTheEmulatorFaultsTheExecutorWithinTwoCycles) {
     for (int j = 0; j < kJoints; ++j) q_meas(j) = b.state.position_rad[j];
     const auto ts = exec->tick(q_meas, !b.state.any_fault(), reward, q_cmd);
     if (k >= kill_at && ts == lsps::rt::TickStatus::kFault && first_fault_tick < 0) first_fault_tick = k;
-    for (int j = 0; j < kJoints; ++j) b.cmd.position_rad[j] = q_cmd(j);
+    for (int j = 0; j < kJoints; ++j) b.cmd.joint[j].position_rad = q_cmd(j);
   }
   EXPECT_EQ(first_stale, kill_at) << "the first cycle after the kill is stale";
   ASSERT_GE(first_fault_tick, kill_at);

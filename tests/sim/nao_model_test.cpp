@@ -103,7 +103,7 @@ TEST(NaoModel, BrokenDataFolderIsAClearError) {
 TEST(NaoModel, RejectsNonFiniteCommandsAndHolds) {
   NaoPlant plant(quick_config());
   hal::JointCommand cmd = plant.hold_command(kStandInit);
-  cmd.position_rad[kLKneePitch] = std::nan("");
+  cmd.joint[kLKneePitch].position_rad = std::nan("");
   for (int k = 0; k < 20; ++k) plant.step(cmd);
   EXPECT_EQ(plant.rejected_commands(), 20);
   EXPECT_GT(plant.sensors().head_height_m, 0.43);

@@ -58,7 +58,7 @@ TEST(NaoPhysics, ResetRestoresStandInitBitForBit) {
 TEST(NaoPhysics, ServoTorqueIsClampedToTheJointLimit) {
   NaoPlant plant;
   hal::JointCommand cmd = plant.hold_command(kStandInit);
-  cmd.position_rad[kHeadYaw] = 1.5;  // far target: the unclamped torque would be 8 * 1.5 = 12 N·m
+  cmd.joint[kHeadYaw].position_rad = 1.5;  // far target: the unclamped torque would be 8 * 1.5 = 12 N·m
   plant.step(cmd);
   EXPECT_NEAR(std::abs(plant.sensors().tau_Nm[kHeadYaw]), plant.max_torque_Nm()[kHeadYaw], 1e-9);
   EXPECT_NEAR(plant.max_torque_Nm()[kHeadYaw], 1.547, 1e-9);

@@ -28,7 +28,7 @@ TEST(PlantBus, LockstepStepsExactlyOncePerCommand) {
   ASSERT_EQ(bus.read(state, soon()), hal::BusStatus::kOk);  // StandInit before any command
   EXPECT_NEAR(state.position_rad[kLKneePitch], reference.sensors().q_rad[kLKneePitch], 1e-12);
   hal::JointCommand cmd = hold(reference);
-  cmd.position_rad[kHeadYaw] = 0.2;
+  cmd.joint[kHeadYaw].position_rad = 0.2;
   for (int k = 0; k < 50; ++k) {
     ASSERT_EQ(bus.write(cmd), hal::BusStatus::kOk);
     ASSERT_EQ(bus.read(state, soon()), hal::BusStatus::kOk) << "step " << k;

@@ -56,12 +56,9 @@ int MitCodec::reply_ids(int iface, std::uint32_t* ids, int capacity) const noexc
   return n;
 }
 
-EncodeStatus MitCodec::encode_command(int joint, const DriveCommand& cmd, Frame& out) const noexcept {
+EncodeStatus MitCodec::encode_command(int joint, const MitCommand& cmd, Frame& out) const noexcept {
   if (joint < 0 || joint >= config_.joints) return EncodeStatus::kBadJoint;
-  if (!std::isfinite(cmd.position_rad) || !std::isfinite(cmd.velocity_rad_s) ||
-      !std::isfinite(cmd.kp_Nm_per_rad) || !std::isfinite(cmd.kd_Nm_s_per_rad) ||
-      !std::isfinite(cmd.torque_ff_Nm))
-    return EncodeStatus::kNonFinite;
+  if (!all_finite(cmd)) return EncodeStatus::kNonFinite;
   const mit::Ranges& r = config_.joint[joint].ranges;
   mit::CommandCodes codes;
   codes.position = mit::quantise(cmd.position_rad, r.position_min_rad, r.position_max_rad, mit::kPositionBits);

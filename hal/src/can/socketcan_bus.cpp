@@ -164,14 +164,8 @@ BusStatus SocketCanBus::write(const JointCommand& cmd) noexcept {
   for (int i = 0; i < config_.interfaces; ++i) drain(i, mono_minus_real, budget);
   bool rejected = false;
   for (int j = 0; j < joints_; ++j) {
-    DriveCommand dc;
-    dc.position_rad = cmd.position_rad[j];
-    dc.velocity_rad_s = cmd.velocity_rad_s[j];
-    dc.kp_Nm_per_rad = cmd.kp_Nm_per_rad[j];
-    dc.kd_Nm_s_per_rad = cmd.kd_Nm_s_per_rad[j];
-    dc.torque_ff_Nm = cmd.torque_ff_Nm[j];
     Frame f;
-    if (codec_->encode_command(j, dc, f) != EncodeStatus::kOk) {
+    if (codec_->encode_command(j, cmd.joint[j], f) != EncodeStatus::kOk) {
       ++counters_.rejected_commands;
       rejected = true;
       continue;

@@ -26,8 +26,9 @@ int CircleTrackingTask::episode_metrics(double* out, int capacity) noexcept {
 void CircleTrackingTask::fill_command(const hal::JointVector& q_cmd_rad, hal::JointCommand& cmd) noexcept {
   ControlTask::fill_command(q_cmd_rad, cmd);
   for (int j = 0; j < cmd.joints; ++j) {
-    cmd.kp_Nm_per_rad[static_cast<std::size_t>(j)] = kp_Nm_per_rad_;
-    cmd.kd_Nm_s_per_rad[static_cast<std::size_t>(j)] = kd_Nm_s_per_rad_;
+    hal::MitCommand& m = cmd.joint[static_cast<std::size_t>(j)];
+    m.kp_Nm_per_rad = kp_Nm_per_rad_;
+    m.kd_Nm_s_per_rad = kd_Nm_s_per_rad_;
   }
 }
 
@@ -40,8 +41,8 @@ hal::BusStatus KinematicBus::write(const hal::JointCommand& cmd) noexcept {
   if (cmd.joints != joints_) return hal::BusStatus::kError;
   for (int j = 0; j < joints_; ++j) {
     const auto k = static_cast<std::size_t>(j);
-    state_.velocity_rad_s[k] = cmd.position_rad[k] - state_.position_rad[k];
-    state_.position_rad[k] = cmd.position_rad[k];
+    state_.velocity_rad_s[k] = cmd.joint[k].position_rad - state_.position_rad[k];
+    state_.position_rad[k] = cmd.joint[k].position_rad;
   }
   return hal::BusStatus::kOk;
 }

@@ -51,7 +51,7 @@ const char* DriveEmulator::init(const DriveEmulatorConfig& config, Plant& plant,
     targets_[d] = ServoTarget{};
     targets_[d].torque_min_Nm = r.torque_min_Nm;
     targets_[d].torque_max_Nm = r.torque_max_Nm;
-    targets_[d].position_rad = plant.position_rad(d);
+    targets_[d].command.position_rad = plant.position_rad(d);
     enabled_[d] = config.start_enabled;
     targets_[d].enabled = enabled_[d];
     zero_offset_rad_[d] = 0.0;
@@ -116,7 +116,7 @@ void DriveEmulator::send_sensor_frames() {
 
 void DriveEmulator::apply_command(int d, const mit::CommandCodes& c) {
   const mit::Ranges& r = config_.drive[d].ranges;
-  ServoTarget& t = targets_[d];
+  hal::MitCommand& t = targets_[d].command;
   t.position_rad = mit::dequantise(c.position, r.position_min_rad, r.position_max_rad, mit::kPositionBits) +
                    zero_offset_rad_[d];
   t.velocity_rad_s = mit::dequantise(c.velocity, r.velocity_min_rad_s, r.velocity_max_rad_s, mit::kVelocityBits);
@@ -188,7 +188,7 @@ void DriveEmulator::handle(int iface, const Frame& f, std::int64_t now_ns) {
         ++counters_.enables;
         enabled_[d] = true;
         // Enabling holds the current posture until the first command (no jump to a stale target).
-        targets_[d] = ServoTarget{plant_->position_rad(d), 0.0, 0.0, 0.0, 0.0,
+        targets_[d] = ServoTarget{hal::MitCommand{plant_->position_rad(d), 0.0, 0.0, 0.0, 0.0},
                                   targets_[d].torque_min_Nm, targets_[d].torque_max_Nm, true};
         break;
       case mit::Special::kDisable: {

@@ -30,11 +30,7 @@ class NaoDrivePlant final : public Plant {
       // A disabled drive applies no torque: the servo law with zero gains and no feed-forward.
       // NaoPlant clamps the torque to the joint's own (URDF) effort, which is inside any drive
       // range; the drive's wider range is not applied twice.
-      cmd.position_rad[k] = t.enabled ? t.position_rad : state_.position_rad[k];
-      cmd.velocity_rad_s[k] = t.enabled ? t.velocity_rad_s : 0.0;
-      cmd.kp_Nm_per_rad[k] = t.enabled ? t.kp_Nm_per_rad : 0.0;
-      cmd.kd_Nm_s_per_rad[k] = t.enabled ? t.kd_Nm_s_per_rad : 0.0;
-      cmd.torque_ff_Nm[k] = t.enabled ? t.torque_ff_Nm : 0.0;
+      cmd.joint[k] = t.enabled ? t.command : hal::MitCommand{state_.position_rad[k], 0.0, 0.0, 0.0, 0.0};
     }
     try {
       plant_.step(cmd);

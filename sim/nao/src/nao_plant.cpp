@@ -86,30 +86,17 @@ void NaoSystem::set_command(const hal::JointCommand& cmd) {
   ServoCommand& c = servo->command();
   bool bad = cmd.joints != kNaoJoints;
   for (int j = 0; j < kNaoJoints && !bad; ++j) {
-    bad = !std::isfinite(cmd.position_rad[j]) || !std::isfinite(cmd.velocity_rad_s[j]) ||
-          !std::isfinite(cmd.kp_Nm_per_rad[j]) || !std::isfinite(cmd.kd_Nm_s_per_rad[j]) ||
-          !std::isfinite(cmd.torque_ff_Nm[j]) || cmd.kp_Nm_per_rad[j] < 0.0 ||
-          cmd.kd_Nm_s_per_rad[j] < 0.0;
+    const hal::MitCommand& m = cmd.joint[j];
+    bad = !hal::all_finite(m) || m.kp_Nm_per_rad < 0.0 || m.kd_Nm_s_per_rad < 0.0;
   }
   if (bad) {
     // Rejected: hold where the joints are, with the standard gains (what a drive does on a bad frame).
     ++rejected_commands;
-    for (int j = 0; j < kNaoJoints; ++j) {
-      c.q_des_rad[j] = sensors.q_rad[j];
-      c.v_des_rad_s[j] = 0.0;
-      c.kp[j] = config.gains.kp_Nm_per_rad[j];
-      c.kd[j] = config.gains.kd_Nm_s_per_rad[j];
-      c.tau_ff_Nm[j] = 0.0;
-    }
+    for (int j = 0; j < kNaoJoints; ++j)
+      c[j] = hal::MitCommand{sensors.q_rad[j], 0.0, config.gains.kp_Nm_per_rad[j], config.gains.kd_Nm_s_per_rad[j], 0.0};
     return;
   }
-  for (int j = 0; j < kNaoJoints; ++j) {
-    c.q_des_rad[j] = cmd.position_rad[j];
-    c.v_des_rad_s[j] = cmd.velocity_rad_s[j];
-    c.kp[j] = cmd.kp_Nm_per_rad[j];
-    c.kd[j] = cmd.kd_Nm_s_per_rad[j];
-    c.tau_ff_Nm[j] = cmd.torque_ff_Nm[j];
-  }
+  for (int j = 0; j < kNaoJoints; ++j) c[j] = cmd.joint[j];
 }
 
 void NaoSystem::update_sensors() {
@@ -212,7 +199,7 @@ void NaoPlant::step(const hal::JointCommand& command) {
   for (int k = 0; k < steps; ++k) s.integrate_step(s.state, s.config.step_s, k == 0);
   // Hands: a massless follower at the hand motor's maximum speed.
   for (int j : {kLHand, kRHand}) {
-    const double target = std::clamp(s.servo->command().q_des_rad[j], s.lower_rad[j], s.upper_rad[j]);
+    const double target = std::clamp(s.servo->command()[j].position_rad, s.lower_rad[j], s.upper_rad[j]);
     const double max_move = s.max_velocity_rad_s[j] * s.config.control_period_s;
     s.hand_opening[j] += std::clamp(target - s.hand_opening[j], -max_move, max_move);
   }
@@ -236,21 +223,17 @@ void NaoPlant::read(hal::JointState& state) const {
 hal::JointCommand NaoPlant::hold_command(const std::array<double, kNaoJoints>& q_rad) const {
   hal::JointCommand c;
   c.joints = kNaoJoints;
-  for (int j = 0; j < kNaoJoints; ++j) {
-    c.position_rad[j] = q_rad[j];
-    c.velocity_rad_s[j] = 0.0;
-    c.kp_Nm_per_rad[j] = sys_->config.gains.kp_Nm_per_rad[j];
-    c.kd_Nm_s_per_rad[j] = sys_->config.gains.kd_Nm_s_per_rad[j];
-    c.torque_ff_Nm[j] = 0.0;
-  }
+  const NaoGains& g = sys_->config.gains;
+  for (int j = 0; j < kNaoJoints; ++j)
+    c.joint[j] = hal::MitCommand{q_rad[j], 0.0, g.kp_Nm_per_rad[j], g.kd_Nm_s_per_rad[j], 0.0};
   return c;
 }
 
 hal::JointCommand NaoPlant::limp_command() const {
   hal::JointCommand c = hold_command(sys_->sensors.q_rad);
   for (int j = 0; j < kNaoJoints; ++j) {
-    c.kp_Nm_per_rad[j] = 0.0;
-    c.kd_Nm_s_per_rad[j] = 0.0;
+    c.joint[j].kp_Nm_per_rad = 0.0;
+    c.joint[j].kd_Nm_s_per_rad = 0.0;
   }
   return c;
 }

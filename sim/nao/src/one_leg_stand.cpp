@@ -77,7 +77,7 @@ OneLegStandResult OneLegStandRunner::run(const NaoTheta& theta) {
       target = std::clamp(target, lo, hi);
       if (target < lower[j] || target > upper[j]) ++counts.position_clamps;
       last[j] = std::clamp(target, lower[j], upper[j]);
-      cmd.position_rad[j] = last[j];
+      cmd.joint[j].position_rad = last[j];
     }
     plant_.step(cmd);
     min_head = std::min(min_head, plant_.sensors().head_height_m);

@@ -39,11 +39,7 @@ void OneLegStandTask::fill_command(const hal::JointVector& q_cmd_rad, hal::Joint
   cmd.joints = kNaoJoints;
   for (int j = 0; j < kNaoJoints; ++j) {
     const auto k = static_cast<std::size_t>(j);
-    cmd.position_rad[k] = q_cmd_rad(j);
-    cmd.velocity_rad_s[k] = 0.0;
-    cmd.kp_Nm_per_rad[k] = gains_.kp_Nm_per_rad[k];
-    cmd.kd_Nm_s_per_rad[k] = gains_.kd_Nm_s_per_rad[k];
-    cmd.torque_ff_Nm[k] = 0.0;
+    cmd.joint[k] = hal::MitCommand{q_cmd_rad(j), 0.0, gains_.kp_Nm_per_rad[k], gains_.kd_Nm_s_per_rad[k], 0.0};
   }
 }
 

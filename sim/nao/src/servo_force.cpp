@@ -37,8 +37,8 @@ void ServoForce::add_implicit_terms(const SimTK::State& state, ImplicitMatrix& D
   for (int j = 0; j < kNaoJoints; ++j) {
     if (!actuated_[j]) continue;
     if (std::abs(unclamped(j, q, u)) >= max_torque_[j]) continue;
-    D(u_[j], u_[j]) += command_.kd[j];
-    K(u_[j], u_[j]) += command_.kp[j];
+    D(u_[j], u_[j]) += command_[j].kd_Nm_s_per_rad;
+    K(u_[j], u_[j]) += command_[j].kp_Nm_per_rad;
   }
   if (cu_left_ >= 0) {
     const int l = cu_left_, r = cu_right_;

@@ -1,9 +1,9 @@
 // MIT-mode joint servos, the HipYawPitch gear coupling and joint-limit stops (internal; includes
 // Simbody, compile with -UNDEBUG).
 //
-// τ = clamp(kp·(q_des − q) + kd·(v_des − v) + τ_ff, ±τ_max) on each actuated bus joint, the same
-// law the CAN drives run, so a hal::JointCommand drives the simulation exactly as it would drive the
-// motors. The HipYawPitch motor acts on the left pin; a stiff gear coupling (spring–damper on
+// τ = clamp(kp·(q_des − q) + kd·(v_des − v) + τ_ff, ±τ_max) on each actuated bus joint: the same
+// law (hal::mit_torque_Nm) the CAN drives run, so a hal::JointCommand drives the simulation exactly
+// as it would drive the motors. The HipYawPitch motor acts on the left pin; a stiff gear coupling (spring–damper on
 // q_R − q_L) carries it to the right pin (see nao_model.cpp for why not a constraint). Every pin
 // also has a one-sided spring–damper stop beyond its URDF limits (the real joints' hard stops; they
 // matter when the servos are limp or saturated).
@@ -18,17 +18,13 @@
 #include <array>
 #include <vector>
 
+#include "lsps/hal/mit_command.hpp"
 #include "lsps/sim/nao_joints.hpp"
 
 namespace lsps::sim::detail {
 
-struct ServoCommand {
-  std::array<double, kNaoJoints> q_des_rad{};
-  std::array<double, kNaoJoints> v_des_rad_s{};
-  std::array<double, kNaoJoints> kp{};
-  std::array<double, kNaoJoints> kd{};
-  std::array<double, kNaoJoints> tau_ff_Nm{};
-};
+// The command in force on each bus joint: the bus's own per-joint type, nothing converted.
+using ServoCommand = std::array<hal::MitCommand, kNaoJoints>;
 
 struct PinLimit {
   int q = -1, u = -1;  // state indices of the pin
@@ -69,8 +65,7 @@ class ServoForce : public SimTK::Force::Custom::Implementation {
 
  private:
   double unclamped(int j, const SimTK::Vector& q, const SimTK::Vector& u) const {
-    return command_.kp[j] * (command_.q_des_rad[j] - q[q_[j]]) +
-           command_.kd[j] * (command_.v_des_rad_s[j] - u[u_[j]]) + command_.tau_ff_Nm[j];
+    return hal::mit_torque_Nm(command_[j], q[q_[j]], u[u_[j]]);
   }
 
   std::array<int, kNaoJoints> q_{}, u_{};

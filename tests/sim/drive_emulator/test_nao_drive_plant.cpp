@@ -28,12 +28,11 @@ TEST(NaoDrivePlant, MatchesNaoPlantDrivenDirectly) {
   sim::ServoTarget targets[sim::kNaoJoints];
   for (int j = 0; j < sim::kNaoJoints; ++j) {
     const auto k = static_cast<std::size_t>(j);
-    targets[j] = sim::ServoTarget{hold.position_rad[k], 0.0, hold.kp_Nm_per_rad[k], hold.kd_Nm_s_per_rad[k], 0.0,
-                                  -18.0, 18.0, true};
+    targets[j] = sim::ServoTarget{hold.joint[k], -18.0, 18.0, true};
   }
-  targets[sim::kRKneePitch].position_rad += 0.2;  // something moves
+  targets[sim::kRKneePitch].command.position_rad += 0.2;  // something moves
   lsps::hal::JointCommand cmd = hold;
-  cmd.position_rad[sim::kRKneePitch] += 0.2;
+  cmd.joint[sim::kRKneePitch].position_rad += 0.2;
   for (int step = 0; step < 30; ++step) {
     plant->step(targets, 0.01);
     direct.step(cmd);

@@ -40,14 +40,7 @@ class ControlTask {
   // positions, zero velocity, gains and feed-forward torque, i.e. a pure position command).
   virtual void fill_command(const JointVector& q_cmd_rad, JointCommand& cmd) noexcept {
     cmd.joints = static_cast<int>(q_cmd_rad.size());
-    for (int j = 0; j < cmd.joints; ++j) {
-      const auto k = static_cast<std::size_t>(j);
-      cmd.position_rad[k] = q_cmd_rad(j);
-      cmd.velocity_rad_s[k] = 0.0;
-      cmd.kp_Nm_per_rad[k] = 0.0;
-      cmd.kd_Nm_s_per_rad[k] = 0.0;
-      cmd.torque_ff_Nm[k] = 0.0;
-    }
+    for (int j = 0; j < cmd.joints; ++j) cmd.joint[static_cast<std::size_t>(j)] = MitCommand{q_cmd_rad(j)};
   }
   // The executor began an episode (rt::TickStatus::kEpisodeStarted): this tick's command is its
   // first action. A simulated plant resets to its start state here, so every episode starts from

@@ -9,6 +9,8 @@
 #include <array>
 #include <cstdint>
 
+#include "lsps/hal/mit_command.hpp"
+
 namespace lsps::hal {
 
 // Compile-time maximum number of joints on one bus (matches rt::DefaultCapacity::kMaxJoints).
@@ -41,14 +43,12 @@ struct JointState {
   }
 };
 
-// MIT-mode (impedance) command per joint: tau = kp (q_des - q) + kd (v_des - v) + tau_ff.
+// One MIT-mode command per joint (mit_command.hpp: tau = kp (q* - q) + kd (v* - v) + tau_ff).
+// An array of MitCommand, not five arrays: every consumer (codec, plant, drive) takes one joint's
+// command at a time, so one joint's five fields belong together.
 struct JointCommand {
   int joints = 0;
-  std::array<double, kMaxJoints> position_rad{};
-  std::array<double, kMaxJoints> velocity_rad_s{};
-  std::array<double, kMaxJoints> kp_Nm_per_rad{};
-  std::array<double, kMaxJoints> kd_Nm_s_per_rad{};
-  std::array<double, kMaxJoints> torque_ff_Nm{};
+  std::array<MitCommand, kMaxJoints> joint{};
 };
 
 enum class BusStatus : std::uint8_t {

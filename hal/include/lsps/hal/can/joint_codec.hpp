@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "lsps/hal/can/frame.hpp"
+#include "lsps/hal/mit_command.hpp"
 
 namespace lsps::hal::can {
 
@@ -16,12 +17,6 @@ struct JointAddress {
   int interface = 0;             // index into the bus's interface list
   std::uint8_t node_id = 1;      // drive id: command CAN id and first reply byte (MIT mode)
   std::uint32_t reply_can_id = 0;  // CAN id the drive answers on (mini-cheetah: the host id, 0)
-};
-
-// One joint's command in SI units (MIT impedance law: tau = kp (q* - q) + kd (v* - v) + tau_ff).
-struct DriveCommand {
-  double position_rad = 0, velocity_rad_s = 0, kp_Nm_per_rad = 0, kd_Nm_s_per_rad = 0,
-         torque_ff_Nm = 0;
 };
 
 // One joint's measured state in SI units.
@@ -58,7 +53,8 @@ class JointCodec {
   // writes at most `capacity` ids and returns how many there are.
   virtual int reply_ids(int iface, std::uint32_t* ids, int capacity) const noexcept = 0;
 
-  virtual EncodeStatus encode_command(int joint, const DriveCommand& cmd, Frame& out) const noexcept = 0;
+  // One joint's command (the hal::MitCommand of JointCommand::joint[joint]) as a frame.
+  virtual EncodeStatus encode_command(int joint, const MitCommand& cmd, Frame& out) const noexcept = 0;
   virtual EncodeStatus encode_special(int joint, SpecialCommand s, Frame& out) const noexcept = 0;
   // Classifies a frame received on interface `iface`; on kReply fills `joint` and `reply`.
   virtual DecodeStatus decode_reply(int iface, const Frame& in, int& joint,

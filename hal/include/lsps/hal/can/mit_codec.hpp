@@ -35,7 +35,7 @@ class MitCodec final : public JointCodec {
   const mit::Ranges& ranges(int joint) const noexcept { return config_.joint[joint].ranges; }
   int reply_ids(int iface, std::uint32_t* ids, int capacity) const noexcept override;
 
-  EncodeStatus encode_command(int joint, const DriveCommand& cmd, Frame& out) const noexcept override;
+  EncodeStatus encode_command(int joint, const MitCommand& cmd, Frame& out) const noexcept override;
   EncodeStatus encode_special(int joint, SpecialCommand s, Frame& out) const noexcept override;
   DecodeStatus decode_reply(int iface, const Frame& in, int& joint,
                             DriveReply& reply) const noexcept override;

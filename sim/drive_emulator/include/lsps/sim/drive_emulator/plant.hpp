@@ -10,18 +10,16 @@
 #include <algorithm>
 #include <limits>
 
+#include "lsps/hal/mit_command.hpp"
 #include "lsps/sim/drive_emulator/sensor_protocol.hpp"
 
 namespace lsps::sim {
 
-// What one drive asks of its joint: tau = kp (q* - q) + kd (v* - v) + tau_ff, clamped to the
-// drive's torque range; a disabled drive applies no torque.
+// What one drive asks of its joint: the command it last received (hal::MitCommand, the law
+// hal::mit_torque_Nm), clamped to the drive's torque range; a disabled drive applies no torque.
+// The range and the enable flag are the drive's own state, not part of a command on the bus.
 struct ServoTarget {
-  double position_rad = 0.0;
-  double velocity_rad_s = 0.0;
-  double kp_Nm_per_rad = 0.0;
-  double kd_Nm_s_per_rad = 0.0;
-  double torque_ff_Nm = 0.0;
+  hal::MitCommand command;
   double torque_min_Nm = -std::numeric_limits<double>::infinity();
   double torque_max_Nm = std::numeric_limits<double>::infinity();
   bool enabled = false;
@@ -29,9 +27,7 @@ struct ServoTarget {
 
 inline double servo_torque_Nm(const ServoTarget& t, double q_rad, double v_rad_s) noexcept {
   if (!t.enabled) return 0.0;
-  const double tau = t.kp_Nm_per_rad * (t.position_rad - q_rad) +
-                     t.kd_Nm_s_per_rad * (t.velocity_rad_s - v_rad_s) + t.torque_ff_Nm;
-  return std::clamp(tau, t.torque_min_Nm, t.torque_max_Nm);
+  return std::clamp(hal::mit_torque_Nm(t.command, q_rad, v_rad_s), t.torque_min_Nm, t.torque_max_Nm);
 }
 
 class Plant {
