@@ -25,6 +25,17 @@ can::Frame reply_frame(std::uint32_t id, std::uint8_t node, std::uint8_t len = 6
 }
 }  // namespace
 
+TEST(MitCommand, TheImpedanceLawByHandAndTheFiniteCheck) {
+  const lsps::hal::MitCommand c{0.5, -1.0, 20.0, 0.25, 0.125};
+  // 20 (0.5 - 0.1) + 0.25 (-1 - 2) + 0.125 = 8 - 0.75 + 0.125
+  EXPECT_DOUBLE_EQ(lsps::hal::mit_torque_Nm(c, 0.1, 2.0), 7.375);
+  EXPECT_EQ(lsps::hal::mit_torque_Nm(lsps::hal::MitCommand{}, 3.0, -4.0), 0.0) << "a default command is limp";
+  EXPECT_TRUE(lsps::hal::all_finite(c));
+  lsps::hal::MitCommand bad = c;
+  bad.kd_Nm_s_per_rad = std::nan("");
+  EXPECT_FALSE(lsps::hal::all_finite(bad));
+}
+
 TEST(MitCodec, RejectsBadConfigurations) {
   can::MitCodec codec;
   can::MitCodecConfig c = two_joints();
