@@ -9,6 +9,7 @@
 #include "lsps/apps/rig.hpp"
 #include "lsps/hal/clock.hpp"
 #include "lsps/sim/filmstrip.hpp"
+#include "lsps/sim/nao_constants.hpp"
 #include "lsps/sim/one_leg_stand.hpp"
 #include "lsps/sim/one_leg_stand_task.hpp"
 #include "lsps/sim/plant_bus.hpp"
@@ -124,17 +125,9 @@ Rig make_nao_can_rig(const Settings& s) {
   if (s.can.first_node_id + sim::kNaoJoints - 1 > 255)
     throw SettingsError("CAN joint map: node ids can.first_node_id .. + 24 must be <= 255");
   // The model's constants (joint limits, gains, the settled StandInit head height for the
-  // head_fraction metric) from a local plant of the same tables; the plant that moves is across
-  // the bus. Nothing of this local plant reaches the reward.
-  sim::NaoPlantConstants k;
-  {
-    const sim::NaoPlant constants(plant_config(s));
-    k.lower_rad = constants.lower_limits_rad();
-    k.upper_rad = constants.upper_limits_rad();
-    k.max_velocity_rad_s = constants.max_velocity_rad_s();
-    k.gains = constants.config().gains;
-    k.standinit_head_m = constants.sensors().head_height_m;
-  }
+  // head_fraction metric) from the NAO's data tables: the plant that moves is across the bus, and
+  // no Simbody plant is built here.
+  const sim::NaoPlantConstants k = sim::constants_from_tables(plant_config(s));
   auto parts = std::make_shared<NaoCanParts>();
   auto joints_bus = open_can_joints(s.can.interface, s.can.first_node_id, sim::kNaoJoints, parts->joints);
   if (!parts->sensors.open(s.can.interface.c_str()))

@@ -11,6 +11,7 @@ add_library(lsps_sim_nao STATIC
   src/servo_force.cpp
   src/nao_model.cpp
   src/nao_plant.cpp
+  src/nao_constants.cpp
   src/one_leg_stand.cpp
   src/one_leg_stand_task.cpp
   src/plant_bus.cpp

@@ -2,6 +2,7 @@
 if(TARGET lsps_sim_nao)
   lsps_add_gtest(lsps_sim_nao_model_test SOURCES nao_model_test.cpp LIBS lsps::sim LABELS sim TIMEOUT 120)
   lsps_add_gtest(lsps_sim_nao_physics_test SOURCES nao_physics_test.cpp LIBS lsps::sim LABELS sim TIMEOUT 240)
+  lsps_add_gtest(lsps_sim_nao_constants_test SOURCES nao_constants_test.cpp LIBS lsps::sim LABELS sim TIMEOUT 120)
   lsps_add_gtest(lsps_sim_one_leg_stand_test SOURCES one_leg_stand_test.cpp LIBS lsps::sim LABELS sim tsan TIMEOUT 240)
   lsps_add_gtest(lsps_sim_plant_bus_test SOURCES plant_bus_test.cpp LIBS lsps::sim LABELS sim tsan TIMEOUT 120)
   lsps_add_gtest(lsps_sim_filmstrip_test SOURCES filmstrip_test.cpp LIBS lsps::sim LABELS sim TIMEOUT 120)

@@ -35,11 +35,7 @@ void PlantBus::plant_main() {
   std::unique_ptr<NaoPlant> plant;
   try {
     plant = std::make_unique<NaoPlant>(config_.plant);  // built on this thread: its own System
-    constants_.lower_rad = plant->lower_limits_rad();
-    constants_.upper_rad = plant->upper_limits_rad();
-    constants_.max_velocity_rad_s = plant->max_velocity_rad_s();
-    constants_.gains = plant->config().gains;
-    constants_.standinit_head_m = plant->sensors().head_height_m;
+    constants_ = constants_of(*plant);
     plant->read(last_state_);  // the StandInit state, readable before the first command
   } catch (...) {
     failure_ = std::current_exception();

@@ -33,6 +33,7 @@
 #include "lsps/hal/joint_bus.hpp"
 #include "lsps/rt/spsc_queue.hpp"
 #include "lsps/rt/triple_buffer.hpp"
+#include "lsps/sim/nao_constants.hpp"
 #include "lsps/sim/nao_plant.hpp"
 #include "lsps/sim/one_leg_stand_task.hpp"
 
@@ -43,14 +44,6 @@ enum class PlantBusMode : std::uint8_t { kLockstep, kPaced };
 struct PlantBusConfig {
   PlantBusMode mode = PlantBusMode::kLockstep;
   NaoPlantConfig plant;
-};
-
-// The plant's constants, read once on the plant thread when it is built (so a run builds the
-// Simbody NAO once): joint limits, velocity limits, the servo gains, the settled StandInit head.
-struct NaoPlantConstants {
-  std::array<double, kNaoJoints> lower_rad{}, upper_rad{}, max_velocity_rad_s{};
-  NaoGains gains{};
-  double standinit_head_m = 0.0;
 };
 
 class PlantBus final : public hal::JointBus, public NaoSensorSource {
@@ -74,6 +67,8 @@ class PlantBus final : public hal::JointBus, public NaoSensorSource {
   // Newest task sensors, lock-free. Returns false until the plant published a first snapshot.
   bool read_task_sensors(NaoSensors& out) noexcept;
 
+  // The plant's constants (nao_constants.hpp), read once on the plant thread when it is built, so
+  // a run builds the Simbody NAO once: joint and speed limits, servo gains, the settled head height.
   const NaoPlantConstants& constants() const noexcept { return constants_; }
 
   // Stops the plant thread; afterwards write/read return kClosed. Idempotent, not RT.
