@@ -46,20 +46,12 @@ sim::OneLegStandReward nao_reward(const Settings& s) {
   return r;
 }
 
-// The executor's model with the NAO's limits and StandInit; increments as actions (the paper).
+// The executor's model with the NAO's limits and StandInit, increments as actions (the paper):
+// sim::set_one_leg_stand_actions, the same the offline runner (filmstrip, benchmarks) uses.
 Rig nao_rig_base(const Settings& s, const sim::NaoPlantConstants& k) {
   Rig rig;
   rig.model = base_executor_model(s);
-  rig.model->action_mode = rt::ActionMode::kIncrement;  // the change of the joint angles (the paper)
-  rig.model->reset_mode = rt::ResetMode::kJumpToStart;  // the plant resets itself at each episode start
-  for (int j = 0; j < sim::kNaoJoints; ++j) {
-    const auto i = static_cast<std::size_t>(j);
-    rig.model->position_min_rad(j) = k.lower_rad[i];
-    rig.model->position_max_rad(j) = k.upper_rad[i];
-    rig.model->velocity_max_rad_s(j) = k.max_velocity_rad_s[i];
-    rig.model->start_posture_rad(j) = sim::kStandInit[i];
-  }
-  if (const rt::Status st = rig.model->validate(); !rt::ok(st))
+  if (const rt::Status st = sim::set_one_leg_stand_actions(*rig.model, k); !rt::ok(st))
     throw std::runtime_error(std::string("NAO executor model: ") + rt::to_string(st));
   rig.shape = task_shape(s);
   rig.metric_names.assign(std::begin(sim::kOneLegStandMetricNames), std::end(sim::kOneLegStandMetricNames));
@@ -98,6 +90,7 @@ Rig make_nao_sim_rig(const Settings& s) {
     sim::OneLegStandSettings ols;
     ols.steps = task_steps(s);
     ols.features = s.policy.features;
+    ols.feature_width = s.policy.feature_width;  // the run's features: the same episode as in training
     ols.reward = nao_reward(s);
     sim::OneLegStandRunner runner(ols, pc);
     sim::FilmstripOptions fo;

@@ -1,4 +1,8 @@
 # sim/nao: the Simbody NAO H25 plant, the plant bus, the one-leg-stand task, the filmstrip.
+if(NOT TARGET lsps_hal)
+  message(STATUS "sim/nao is not built: it needs hal/ (LSPS_BUILD_HAL)")
+  return()
+endif()
 find_package(Simbody REQUIRED CONFIG)
 find_package(Threads REQUIRED)
 
@@ -34,13 +38,9 @@ target_compile_definitions(lsps_sim_nao PRIVATE
 target_link_libraries(lsps_sim_nao
   PUBLIC lsps::rt Threads::Threads
   PRIVATE SimTKsimbody SimTKmath SimTKcommon $<BUILD_INTERFACE:lsps_warnings>)
-if(TARGET lsps_hal)
-  # nao_can_bus.hpp: the controller's side of the drive emulator's sensor frames (header-only).
-  target_link_libraries(lsps_sim_nao PUBLIC lsps_hal lsps_drive_emulator)
-else()
-  # hal/ not built (yet): its interface header is all the plant needs.
-  target_include_directories(lsps_sim_nao PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/hal/include>)
-endif()
+# hal: the offline runner ticks the executor through hal::ControlStep (the RT loop's own per-tick
+# glue); nao_can_bus.hpp is the controller's side of the drive emulator's sensor frames.
+target_link_libraries(lsps_sim_nao PUBLIC lsps_hal lsps_drive_emulator)
 target_compile_features(lsps_sim_nao PUBLIC cxx_std_17)
 
 # A Simbody-using helper for tests/bench that include the internal headers (sim/nao/src).

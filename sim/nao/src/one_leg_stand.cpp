@@ -6,6 +6,10 @@
 #include <mutex>
 #include <stdexcept>
 #include <thread>
+#include <type_traits>
+
+#include "lsps/hal/control_step.hpp"
+#include "lsps/sim/one_leg_stand_task.hpp"
 
 namespace lsps::sim {
 
@@ -26,16 +30,81 @@ double OneLegStandReward::operator()(const NaoSensors& s) const noexcept {
   return (*this)(s.head_height_m, right_foot_clearance_m(s), left_foot_clearance_m(s));
 }
 
+namespace {
+
+// The runner's own plant as the task's sensor source: the plant's sensors as they are, and a
+// reset request carried out before the next plant period (as sim::PlantBus does in lockstep).
+class DirectSensors final : public NaoSensorSource {
+ public:
+  explicit DirectSensors(const NaoPlant& plant) : plant_(plant) {}
+  const NaoSensors& sensors() const noexcept override { return plant_.sensors(); }
+  void request_reset() noexcept override { reset_requested_ = true; }
+  bool take_reset() noexcept {
+    const bool r = reset_requested_;
+    reset_requested_ = false;
+    return r;
+  }
+
+ private:
+  const NaoPlant& plant_;
+  bool reset_requested_ = false;
+};
+
+}  // namespace
+
+rt::Status set_one_leg_stand_actions(NaoExecutorModel& model, const NaoPlantConstants& k) noexcept {
+  if (model.size.joints != kNaoJoints) return rt::Status::kInvalidSize;
+  model.action_mode = rt::ActionMode::kIncrement;  // the change of the joint angles (the paper)
+  model.reset_mode = rt::ResetMode::kJumpToStart;  // the plant resets itself at each episode start
+  for (int j = 0; j < kNaoJoints; ++j) {
+    const auto i = static_cast<std::size_t>(j);
+    model.position_min_rad(j) = k.lower_rad[i];
+    model.position_max_rad(j) = k.upper_rad[i];
+    model.velocity_max_rad_s(j) = k.max_velocity_rad_s[i];
+    model.start_posture_rad(j) = kStandInit[i];
+  }
+  return model.validate();
+}
+
+static_assert(std::is_same_v<NaoCap, hal::RunCapacity>, "the runner runs the executor the robot runs");
+
+struct OneLegStandRunner::Episode {
+  Episode(const NaoPlant& plant, const OneLegStandSettings& settings, const NaoPlantConstants& k)
+      : source(plant), task(source, settings.reward, k.gains, k.standinit_head_m), step(task, exec, metrics) {}
+
+  NaoExecutorModel model;
+  hal::RunExecutor::ParamsChannel params;
+  hal::RunExecutor::RolloutChannel rollouts;
+  hal::MetricsChannel metrics;
+  hal::RunExecutor exec;
+  DirectSensors source;
+  OneLegStandTask task;
+  hal::ControlStep step;
+  rt::RolloutRecord<NaoCap> last;
+  std::uint64_t episodes = 0;
+};
+
 OneLegStandRunner::OneLegStandRunner(const OneLegStandSettings& settings,
                                      const NaoPlantConfig& plant)
     : settings_(settings), plant_(plant) {
+  const NaoPlantConstants k = constants_of(plant_);
+  standinit_head_m_ = k.standinit_head_m;
+  episode_ = std::make_unique<Episode>(plant_, settings_, k);
   rt::FeatureSettings fs;
   fs.features = settings.features;
   fs.steps = settings.steps;
-  if (!ok(features_.init(fs)))
-    throw std::invalid_argument("OneLegStand: bad feature settings (features, steps)");
-  standinit_head_m_ = plant_.sensors().head_height_m;
+  fs.width = settings.feature_width;
+  if (!rt::ok(episode_->model.init({kNaoJoints, settings.features, 0}, fs, plant_.config().control_period_s)))
+    throw std::invalid_argument("OneLegStand: bad feature settings (features, steps, width)");
+  if (!rt::ok(set_one_leg_stand_actions(episode_->model, k)))
+    throw std::invalid_argument("OneLegStand: the plant's limits do not hold StandInit");
 }
+
+OneLegStandRunner::~OneLegStandRunner() = default;
+
+const rt::FeatureTable<NaoCap>& OneLegStandRunner::features() const { return episode_->model.features; }
+const NaoExecutorModel& OneLegStandRunner::executor_model() const { return episode_->model; }
+const rt::RolloutRecord<NaoCap>& OneLegStandRunner::last_record() const { return episode_->last; }
 
 OneLegStandResult OneLegStandRunner::score(double min_head_m) const {
   const NaoSensors& s = plant_.sensors();
@@ -53,39 +122,56 @@ OneLegStandResult OneLegStandRunner::score(double min_head_m) const {
 OneLegStandResult OneLegStandRunner::run(const NaoTheta& theta) {
   if (theta.rows() != kNaoJoints || theta.cols() != settings_.features)
     throw std::invalid_argument("OneLegStand: theta must be 25 x features");
-  plant_.reset();
-  const auto& lower = plant_.lower_limits_rad();
-  const auto& upper = plant_.upper_limits_rad();
-  const double dt = plant_.config().control_period_s;
-  std::array<double, kNaoJoints> max_step{};
-  for (int j = 0; j < kNaoJoints; ++j)
-    max_step[j] = plant_.max_velocity_rad_s()[j] * dt;
+  if (!theta.allFinite()) throw std::invalid_argument("OneLegStand: theta must be finite (the executor runs no other)");
+  Episode& e = *episode_;
+  // A fresh executor per episode (an episode a plant failure cut short leaves nothing behind):
+  // empty channels, then Θ queued as the learner would queue it.
+  while (e.params.try_peek() != nullptr) e.params.release();
+  while (e.rollouts.try_peek() != nullptr) e.rollouts.release();
+  while (e.metrics.try_peek() != nullptr) e.metrics.release();
+  if (!rt::ok(e.exec.init(e.model, e.params, e.rollouts, e.model.start_posture_rad)))
+    throw std::logic_error("OneLegStand: the executor refused its model");
+  rt::EpisodeParams<NaoCap>* params = e.params.try_claim();
+  params->resize({kNaoJoints, settings_.features, 0});
+  params->theta = theta;
+  params->episode_id = ++e.episodes;
+  e.params.publish();
 
-  hal::JointCommand cmd = plant_.hold_command(kStandInit);
-  std::array<double, kNaoJoints> last = kStandInit;
-  OneLegStandResult counts;
+  // Executor and plant take turns, as on the RT loop over a lockstep bus: read the plant, one tick
+  // (hal::ControlStep: task.observe, Executor::tick, the task's command), one plant period with
+  // that command. The first tick only returns to the start posture (kJumpToStart, nothing to
+  // step); the second begins the episode, and the task's reset request returns the plant to
+  // StandInit before its first period.
+  hal::JointState state;
+  hal::JointCommand cmd;
   double min_head = plant_.sensors().head_height_m;
-  for (int t = 0; t < settings_.steps; ++t) {
-    const auto phi = features_.row(t);
-    for (int j = 0; j < kNaoJoints; ++j) {
-      double a = 0.0;
-      for (int k = 0; k < settings_.features; ++k) a += theta(j, k) * phi(k);
-      double target = last[j] + a;
-      if (!std::isfinite(target)) target = last[j];
-      const double lo = last[j] - max_step[j], hi = last[j] + max_step[j];
-      if (target < lo || target > hi) ++counts.velocity_clamps;
-      target = std::clamp(target, lo, hi);
-      if (target < lower[j] || target > upper[j]) ++counts.position_clamps;
-      last[j] = std::clamp(target, lower[j], upper[j]);
-      cmd.joint[j].position_rad = last[j];
+  for (int tick = 0;; ++tick) {
+    plant_.read(state);
+    const rt::TickStatus ts = e.step.step(state, hal::BusStatus::kOk, cmd);
+    if (ts == rt::TickStatus::kEpisodeDone) break;
+    if (ts != rt::TickStatus::kEpisodeStarted && ts != rt::TickStatus::kRunning) {
+      if (tick >= 2) throw std::logic_error("OneLegStand: the executor did not begin the episode");
+      continue;
+    }
+    if (e.source.take_reset()) {
+      plant_.reset();
+      min_head = plant_.sensors().head_height_m;
     }
     plant_.step(cmd);
     min_head = std::min(min_head, plant_.sensors().head_height_m);
-    if (observer_) observer_(t, plant_);
+    if (observer_) observer_(e.exec.step() - 1, plant_);
   }
+  const rt::RolloutRecord<NaoCap>* record = e.rollouts.try_peek();
+  if (record == nullptr || !record->completed)
+    throw std::logic_error("OneLegStand: the executor closed the episode without a record");
+  e.last = *record;
+  e.rollouts.release();
+  while (e.metrics.try_peek() != nullptr) e.metrics.release();  // the result carries them
+
   OneLegStandResult r = score(min_head);
-  r.position_clamps = counts.position_clamps;
-  r.velocity_clamps = counts.velocity_clamps;
+  r.reward = e.last.terminal_reward;  // the task's eq. 25, as the executor recorded it
+  r.position_clamps = e.last.position_clamps;
+  r.velocity_clamps = e.last.velocity_clamps;
   return r;
 }
 

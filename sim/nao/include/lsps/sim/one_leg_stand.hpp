@@ -8,7 +8,9 @@
 //
 // Actions (the paper's choice): the change of the 25 joint targets per 10 ms step,
 // q_t = q_{t−1} + Θ·φ_t, from StandInit, rate-limited to the joint speed limits and clamped to the
-// joint limits, exactly as rt::Executor does in ActionMode::kIncrement.
+// joint limits: rt::Executor in ActionMode::kIncrement (set_one_leg_stand_actions). Every episode
+// of Θ — the training run's, the offline runner's, the filmstrip's, the benchmarks' — is that
+// executor's, ticked by hal::ControlStep with sim::OneLegStandTask: one episode step.
 #pragma once
 
 #include <array>
@@ -18,7 +20,10 @@
 #include <vector>
 
 #include "lsps/rt/capacity.hpp"
+#include "lsps/rt/executor_model.hpp"
 #include "lsps/rt/features.hpp"
+#include "lsps/rt/rollout_record.hpp"
+#include "lsps/sim/nao_constants.hpp"
 #include "lsps/sim/nao_plant.hpp"
 
 namespace lsps::sim {
@@ -43,6 +48,7 @@ double left_foot_clearance_m(const NaoSensors& s) noexcept;
 struct OneLegStandSettings {
   int steps = 200;     // T: 2 s at 100 Hz
   int features = 10;   // P time-dependent normalised Gaussians over the episode
+  double feature_width = 0.0;  // their width in phase units; <= 0: the centre spacing (rt::FeatureSettings)
   OneLegStandReward reward;
   double fallen_head_fraction = 0.5;  // "fallen": head below this fraction of StandInit height
 };
@@ -60,18 +66,39 @@ struct OneLegStandResult {
   std::int64_t velocity_clamps = 0;
 };
 
-using NaoCap = rt::DefaultCapacity;
+using NaoCap = rt::DefaultCapacity;  // = hal::RunCapacity: the executor the robot runs
 using NaoTheta = NaoCap::JointByFeature;  // D × P
+using NaoExecutorModel = rt::ExecutorModel<NaoCap>;
 
-// Runs episodes offline (no RT loop) on its own NaoPlant: one runner per thread.
+// The executor's side of the one-leg stand, shared by the training rig (apps/src/nao_rig.cpp) and
+// OneLegStandRunner so that both execute the same episode of Θ: increments as actions (the paper),
+// kJumpToStart (the plant resets itself at each episode start), the NAO's joint and speed limits,
+// StandInit as the start posture. `model` must be initialised (25 joints, the features, the
+// period); returns model.validate().
+rt::Status set_one_leg_stand_actions(NaoExecutorModel& model, const NaoPlantConstants& k) noexcept;
+
+// Runs episodes offline on its own NaoPlant: one runner per thread. No RT loop, and no bus: the
+// executor (hal::RunExecutor, ticked by hal::ControlStep with sim::OneLegStandTask, as on the RT
+// thread) and the plant take turns, one plant period between two ticks.
 class OneLegStandRunner {
  public:
   explicit OneLegStandRunner(const OneLegStandSettings& settings = OneLegStandSettings{},
                              const NaoPlantConfig& plant = NaoPlantConfig{});
+  ~OneLegStandRunner();
+  OneLegStandRunner(const OneLegStandRunner&) = delete;
+  OneLegStandRunner& operator=(const OneLegStandRunner&) = delete;
 
-  // One episode of Θ (25 × P): reset to StandInit, T steps of increments, score the end.
+  // One episode of Θ (25 × P, finite: the executor runs no other): the executor begins it, the
+  // plant resets to StandInit, T ticks of increments each followed by one plant period, the
+  // task's reward at the end (OneLegStandResult::reward is the executor's terminal reward).
   OneLegStandResult run(const NaoTheta& theta);
-  // One episode of explicit absolute targets (target(t) for t = 0..steps−1), same scoring.
+  // The executor's record of the last run() (Θ, a_t, commanded and measured joints, rewards,
+  // clamp counts): what the RT thread would have handed the learner. Row 0 of q_meas_rad is the
+  // measurement of the tick that began the episode, before the plant's reset (as on the RT loop).
+  const rt::RolloutRecord<NaoCap>& last_record() const;
+  // A scripted motion, not an episode of Θ: explicit absolute targets (target(t) for
+  // t = 0..steps−1) sent to the plant as they are, with the plant's hold gains (the hand-written
+  // reference motion proves the task feasible this way); scored like run().
   OneLegStandResult run_targets(int steps,
                                 const std::function<std::array<double, kNaoJoints>(int)>& target);
   // Optional per-step observer (e.g. the filmstrip, or a test logging the trajectory).
@@ -79,18 +106,21 @@ class OneLegStandRunner {
     observer_ = std::move(observer);
   }
 
-  const rt::FeatureTable<NaoCap>& features() const { return features_; }
+  const rt::FeatureTable<NaoCap>& features() const;
+  const NaoExecutorModel& executor_model() const;
   const OneLegStandSettings& settings() const { return settings_; }
   NaoPlant& plant() { return plant_; }
   double standinit_head_height_m() const { return standinit_head_m_; }
 
  private:
+  struct Episode;  // the executor, its model and channels, the task (the channels are ~13 MB: heap)
+
   OneLegStandResult score(double min_head_m) const;
 
   OneLegStandSettings settings_;
   NaoPlant plant_;
-  rt::FeatureTable<NaoCap> features_;
   double standinit_head_m_ = 0.0;
+  std::unique_ptr<Episode> episode_;
   std::function<void(int, const NaoPlant&)> observer_;
 };
 
