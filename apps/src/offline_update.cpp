@@ -67,7 +67,7 @@ UpdateReport offline_update(const UpdateOptions& o) {
     if (e.theta.rows() != shape.joints || e.theta.cols() != shape.features || e.rewards.size() != shape.steps)
       throw CommandError(kExitUsage, o.rollouts.string() + ": episode " + std::to_string(e.episode_id) +
                                          " does not fit the task's sizes (other settings?)");
-    batch.push_back(e.to_rollout());
+    batch.push_back(e.rollout());
     sum += e.total_return();
   }
   std::string damage;

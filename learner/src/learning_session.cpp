@@ -156,7 +156,7 @@ LearningSession::Event LearningSession::accept(LoggedEpisode& e) {
     return ev;
   }
   best_return_ = std::max(best_return_, e.total_return());
-  batch_.push_back(e.to_rollout());
+  batch_.push_back(e.rollout());
   ++counters_.samples_used;
   if (static_cast<int>(batch_.size()) == batch_size_) run_update(ev, e.wall_s);
   return ev;

@@ -45,13 +45,13 @@ LoggedEpisode simulate(const EpisodeParams& ep, const TaskShape& shape, bool nan
   e.theta = ep.theta.cast<double>();
   e.latent_z = ep.latent_z.cast<double>();
   e.noise_e = ep.noise_e.cast<double>();
-  e.actions = (e.theta * shape.features_pt).transpose();  // T × D
-  e.q_cmd_rad = e.actions;
-  e.q_meas_rad = e.actions;
+  e.actions = e.theta * shape.features_pt;  // D × T
+  e.q_cmd_rad = e.actions.transpose();      // T × D
+  e.q_meas_rad = e.q_cmd_rad;
   e.rewards.resize(shape.steps);
   double sum = 0.0;
   for (int t = 0; t < shape.steps; ++t) {
-    const Eigen::VectorXd q = e.actions.row(t).transpose();
+    const Eigen::VectorXd q = e.actions.col(t);
     const double d = (tracking.arm().end_effector_m(q) - tracking.target_m(t)).norm();
     sum += d;
     e.rewards(t) = lsps::sim::CircleTracking::reward(d);
@@ -152,14 +152,14 @@ TEST(LearningSession, ANanRewardIsRejectedCountedReplacedAndNeverLearnedFrom) {
     EXPECT_EQ(ev.rejected, i == 1);
     EXPECT_FALSE(ev.updated);
     EXPECT_EQ(e.rejected, i == 1);
-    if (i != 1) usable.push_back(e.to_rollout());
+    if (i != 1) usable.push_back(e.rollout());
   }
   EXPECT_EQ(session.counters().rejected_nonfinite, 1u);
   EXPECT_EQ(session.learner().version(), 0u);  // the policy stays
   ASSERT_TRUE(session.next_episode(*ep));       // a replacement
   EXPECT_FALSE(ep->evaluation);
   LoggedEpisode e = simulate(*ep, shape);
-  usable.push_back(e.to_rollout());
+  usable.push_back(e.rollout());
   const auto ev = session.accept(e);
   EXPECT_TRUE(ev.updated);
   EXPECT_TRUE(ev.update_ok);

@@ -378,7 +378,7 @@ lsps::learner::LatentPolicy algorithm1_reference(const lsps::learner::LatentPoli
       for (Eigen::Index u = t; u < steps; ++u) q += e.rewards(u);
       const Eigen::VectorXd f = phi.col(t);
       const double s = f.dot(f);
-      const Eigen::VectorXd a = e.actions.row(t).transpose();
+      const Eigen::VectorXd a = e.actions.col(t);  // D × T
       a_num += q * a * f.transpose() / s;
       a_den += q * f * f.transpose() / s;
       Term term{q, s, a - old.mean * f, Eigen::VectorXd(), Eigen::MatrixXd()};

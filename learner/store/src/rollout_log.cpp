@@ -58,7 +58,7 @@ std::string encode_episode(const LoggedEpisode& e) {
   w.put_matrix(e.noise_e);
   w.put_matrix(e.rewards);
   w.put(e.terminal_reward);
-  w.put_matrix(e.actions);
+  w.put_matrix(e.actions.transpose());  // T × D in the file (the Rollout holds D × T)
   w.put_matrix(e.q_cmd_rad);
   w.put_matrix(e.q_meas_rad);
   w.put_matrix(e.start_q_cmd_rad);
@@ -93,7 +93,7 @@ LoggedEpisode decode_episode(const std::string& payload) {
   e.noise_e = r.get_matrix();
   e.rewards = r.get_matrix();
   e.terminal_reward = r.get<double>();
-  e.actions = r.get_matrix();
+  e.actions = r.get_matrix().transpose();
   e.q_cmd_rad = r.get_matrix();
   e.q_meas_rad = r.get_matrix();
   e.start_q_cmd_rad = r.get_matrix();

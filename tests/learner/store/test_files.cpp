@@ -61,7 +61,7 @@ LoggedEpisode sample_episode(std::uint64_t id, int d = 4, int p = 3, int n = 2, 
   e.rewards = random_matrix(rng, t, 1);
   if (e.reward_nonfinite) e.rewards(2) = std::nan("");
   e.terminal_reward = 0.5;
-  e.actions = random_matrix(rng, t, d);
+  e.actions = random_matrix(rng, d, t);  // D × T (the file keeps T × D)
   e.q_cmd_rad = random_matrix(rng, t, d);
   e.q_meas_rad = random_matrix(rng, t, d);
   e.start_q_cmd_rad = random_matrix(rng, d, 1);

@@ -1,6 +1,9 @@
-// One episode as the run folder keeps it (dynamic Eigen, learner side of the handoff): what was
-// executed (Θ, the noise Z and E it was drawn with), what happened (rewards, commanded and measured
-// joint positions, the task's end-of-episode metrics) and how the learner treated it.
+// One episode as the run folder keeps it (dynamic Eigen, learner side of the handoff): the
+// learner's own record of it (learner::Rollout: Θ, the noise Z and E it was drawn with, the
+// actions, the rewards, the flags) and what only the run folder needs besides (the commanded and
+// measured joints, the task's metrics, how the schedule treated it). One record type on the
+// learner's side: a LoggedEpisode is a Rollout with more, so what the learner learns from is the
+// very object the log holds (rollout()), not a copy made by a second conversion.
 #pragma once
 
 #include <Eigen/Core>
@@ -23,40 +26,36 @@ enum class EpisodeKind : std::uint32_t {
   kEvaluation = 1,  // the noise-free mean policy (the learning curve)
 };
 
-struct LoggedEpisode {
+struct LoggedEpisode : Rollout {
+  // From Rollout: theta (D × P), latent_z (P × N; 0 columns for PoWER/CMA-ES/evaluation), noise_e
+  // (D × P), actions (D × T, column t is a_t = Θ φ_t; the log file stores it T × D), rewards (T),
+  // terminal_reward, episode_id, policy_version, completed, aborted, reward_nonfinite,
+  // total_return().
   EpisodeKind kind = EpisodeKind::kSample;
-  bool completed = false;
-  bool aborted = false;           // a bus fault cut it short
-  bool reward_nonfinite = false;  // the task returned NaN/Inf
   bool rejected = false;          // not given to the learner (aborted or non-finite)
-  std::uint64_t episode_id = 0;
-  std::uint64_t policy_version = 0;
   std::uint64_t iteration = 0;    // the update this episode belongs to (0-based)
   double wall_s = 0.0;            // run time (over all sessions) when it was logged
 
-  Eigen::MatrixXd theta;     // D × P
-  Eigen::MatrixXd latent_z;  // P × N (0 columns for PoWER/CMA-ES/evaluation)
-  Eigen::MatrixXd noise_e;   // D × P
-  Eigen::VectorXd rewards;   // T
-  double terminal_reward = 0.0;
-  Eigen::MatrixXd actions;    // T × D, a_t = Θ φ_t
   Eigen::MatrixXd q_cmd_rad;  // T × D
   Eigen::MatrixXd q_meas_rad; // T × D
   Eigen::VectorXd start_q_cmd_rad;  // D
   std::uint32_t position_clamps = 0, velocity_clamps = 0, nonfinite_actions = 0;
   std::vector<std::pair<std::string, double>> metrics;  // task-defined (e.g. head_height_m)
 
-  double total_return() const { return rewards.sum() + terminal_reward; }
+  LoggedEpisode() { completed = false; }  // a default LoggedEpisode ran nothing yet
+
   bool usable() const { return completed && !aborted && !reward_nonfinite && std::isfinite(total_return()); }
   double metric(const std::string& name, double fallback = 0.0) const {
     for (const auto& [n, v] : metrics)
       if (n == name) return v;
     return fallback;
   }
-  Rollout to_rollout() const;
+  // The learner's part, as the learner takes it (a batch is a vector of Rollouts).
+  const Rollout& rollout() const { return *this; }
 };
 
-// Copies the fixed-capacity record the RT thread published (on the learner's side).
+// Copies the fixed-capacity record the RT thread published (on the learner's side); the Rollout part
+// is rt_bridge's to_rollout(), the one conversion of a record into what the learner learns from.
 LoggedEpisode from_record(const rt::RolloutRecord<Cap>& rec, EpisodeKind kind);
 
 }  // namespace lsps::learner
