@@ -113,7 +113,7 @@ class OneLegStandRunner {
   double standinit_head_height_m() const { return standinit_head_m_; }
 
  private:
-  struct Episode;  // the executor, its model and channels, the task (the channels are ~13 MB: heap)
+  struct Episode;  // the executor, its model and channels, the task (the channels are ~15 MB: heap)
 
   OneLegStandResult score(double min_head_m) const;
 
