@@ -9,6 +9,7 @@
 #include "lsps/apps/rig.hpp"
 #include "lsps/hal/clock.hpp"
 #include "lsps/sim/filmstrip.hpp"
+#include "lsps/sim/nao_constants.hpp"
 #include "lsps/sim/one_leg_stand.hpp"
 #include "lsps/sim/one_leg_stand_task.hpp"
 #include "lsps/sim/plant_bus.hpp"
@@ -45,20 +46,12 @@ sim::OneLegStandReward nao_reward(const Settings& s) {
   return r;
 }
 
-// The executor's model with the NAO's limits and StandInit; increments as actions (the paper).
+// The executor's model with the NAO's limits and StandInit, increments as actions (the paper):
+// sim::set_one_leg_stand_actions, the same the offline runner (filmstrip, benchmarks) uses.
 Rig nao_rig_base(const Settings& s, const sim::NaoPlantConstants& k) {
   Rig rig;
   rig.model = base_executor_model(s);
-  rig.model->action_mode = rt::ActionMode::kIncrement;  // the change of the joint angles (the paper)
-  rig.model->reset_mode = rt::ResetMode::kJumpToStart;  // the plant resets itself at each episode start
-  for (int j = 0; j < sim::kNaoJoints; ++j) {
-    const auto i = static_cast<std::size_t>(j);
-    rig.model->position_min_rad(j) = k.lower_rad[i];
-    rig.model->position_max_rad(j) = k.upper_rad[i];
-    rig.model->velocity_max_rad_s(j) = k.max_velocity_rad_s[i];
-    rig.model->start_posture_rad(j) = sim::kStandInit[i];
-  }
-  if (const rt::Status st = rig.model->validate(); !rt::ok(st))
+  if (const rt::Status st = sim::set_one_leg_stand_actions(*rig.model, k); !rt::ok(st))
     throw std::runtime_error(std::string("NAO executor model: ") + rt::to_string(st));
   rig.shape = task_shape(s);
   rig.metric_names.assign(std::begin(sim::kOneLegStandMetricNames), std::end(sim::kOneLegStandMetricNames));
@@ -97,6 +90,7 @@ Rig make_nao_sim_rig(const Settings& s) {
     sim::OneLegStandSettings ols;
     ols.steps = task_steps(s);
     ols.features = s.policy.features;
+    ols.feature_width = s.policy.feature_width;  // the run's features: the same episode as in training
     ols.reward = nao_reward(s);
     sim::OneLegStandRunner runner(ols, pc);
     sim::FilmstripOptions fo;
@@ -124,17 +118,9 @@ Rig make_nao_can_rig(const Settings& s) {
   if (s.can.first_node_id + sim::kNaoJoints - 1 > 255)
     throw SettingsError("CAN joint map: node ids can.first_node_id .. + 24 must be <= 255");
   // The model's constants (joint limits, gains, the settled StandInit head height for the
-  // head_fraction metric) from a local plant of the same tables; the plant that moves is across
-  // the bus. Nothing of this local plant reaches the reward.
-  sim::NaoPlantConstants k;
-  {
-    const sim::NaoPlant constants(plant_config(s));
-    k.lower_rad = constants.lower_limits_rad();
-    k.upper_rad = constants.upper_limits_rad();
-    k.max_velocity_rad_s = constants.max_velocity_rad_s();
-    k.gains = constants.config().gains;
-    k.standinit_head_m = constants.sensors().head_height_m;
-  }
+  // head_fraction metric) from the NAO's data tables: the plant that moves is across the bus, and
+  // no Simbody plant is built here.
+  const sim::NaoPlantConstants k = sim::constants_from_tables(plant_config(s));
   auto parts = std::make_shared<NaoCanParts>();
   auto joints_bus = open_can_joints(s.can.interface, s.can.first_node_id, sim::kNaoJoints, parts->joints);
   if (!parts->sensors.open(s.can.interface.c_str()))
