@@ -35,6 +35,9 @@ target_link_libraries(lsps PRIVATE lsps_apps $<BUILD_INTERFACE:lsps_warnings>)
 install(TARGETS lsps RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/lsps/configs)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/experiments/CMakeLists.txt)
-  add_subdirectory(experiments)
-endif()
+# lsps-experiment: the paper's Fig. 3 / Fig. 4 (learner/experiments) on sim/arm's planar arm
+# (apps/include/lsps/apps/circle_task.hpp is the wiring between the two).
+add_executable(lsps-experiment src/experiment_main.cpp)
+target_include_directories(lsps-experiment PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lsps-experiment PRIVATE lsps_experiments lsps::sim_arm CLI11::CLI11 lsps_warnings)
+install(TARGETS lsps-experiment RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

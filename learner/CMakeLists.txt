@@ -24,3 +24,4 @@ install(TARGETS lsps_learner EXPORT lspsTargets
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 add_subdirectory(store)
+add_subdirectory(experiments)

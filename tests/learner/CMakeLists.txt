@@ -7,8 +7,10 @@ lsps_add_gtest(lsps_learner_tests
 if(TARGET lsps_experiments)
   lsps_add_gtest(lsps_experiments_tests
     SOURCES test_experiments.cpp
-    LIBS lsps_experiments
+    LIBS lsps_experiments lsps::sim_arm
     LABELS learner
     TIMEOUT 120)
+  # The circle task's wiring (apps/include/lsps/apps/circle_task.hpp), header-only.
+  target_include_directories(lsps_experiments_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps/include)
 endif()
 add_subdirectory(store)

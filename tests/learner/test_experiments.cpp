@@ -3,15 +3,17 @@
 
 #include <filesystem>
 
-#include "lsps/apps/experiments/arm_runner.hpp"
-#include "lsps/apps/experiments/figures.hpp"
+#include "lsps/apps/circle_task.hpp"
+#include "lsps/learner/experiments/episode_runner.hpp"
+#include "lsps/learner/experiments/figures.hpp"
 #include "lsps/learner/rt_bridge.hpp"
 
-namespace lsps::apps::experiments {
+namespace lsps::learner::experiments {
 namespace {
 
 TEST(Experiments, Fig3IsDeterministicAndThreadIndependent) {
   ArmConfig c = default_fig3_config();
+  c.make_task = lsps::apps::circle_task;
   c.links = 6;
   c.iterations = 4;
   c.seeds = 2;
@@ -64,7 +66,7 @@ class FailsEveryThirdUpdate final : public learner::Learner {
 
 TEST(Experiments, AFailedUpdateKeepsThePolicyAndTheRunGoesOn) {
   const int links = 4, steps = 10, features = 5, iterations = 9;
-  const sim::CircleTracking task{sim::PlanarArm(links), sim::CircleSettings{0.4, 0.3, 0.2, steps}};
+  const OfflineTask task = lsps::apps::circle_task(links, steps);
   rt::FeatureSettings fs;
   fs.features = features;
   fs.steps = steps;
@@ -73,8 +75,8 @@ TEST(Experiments, AFailedUpdateKeepsThePolicyAndTheRunGoesOn) {
   const Eigen::MatrixXd phi = learner::feature_matrix(table);
   FailsEveryThirdUpdate l(links, features);
   rt::Rng rng(1);
-  ArmRunStats stats;
-  const std::vector<double> curve = run_arm_learning(l, task, phi, rng, iterations, 0, &stats);
+  RunStats stats;
+  const std::vector<double> curve = run_learning(l, task, phi, rng, iterations, 0, &stats);
   ASSERT_EQ(curve.size(), static_cast<std::size_t>(iterations + 1));  // every iteration ran
   EXPECT_EQ(stats.update_failures, 3);
   EXPECT_EQ(l.version(), 6u);
@@ -87,6 +89,7 @@ TEST(Experiments, AFailedUpdateKeepsThePolicyAndTheRunGoesOn) {
 
 TEST(Experiments, Fig4WithArdReportsTheEffectiveLatentDimension) {
   ArmConfig c = default_fig4_config();
+  c.make_task = lsps::apps::circle_task;
   c.links = 6;
   c.iterations = 6;
   c.seeds = 2;
@@ -105,6 +108,7 @@ TEST(Experiments, Fig4WithArdReportsTheEffectiveLatentDimension) {
 // rollouts: value i is its mean after the last generation that ended within i · budget rollouts.
 TEST(Experiments, HansenLambdaIsComparedAtEqualRollouts) {
   ArmConfig c = default_fig3_config();
+  c.make_task = lsps::apps::circle_task;
   c.links = 6;
   c.iterations = 7;
   c.seeds = 1;
@@ -127,6 +131,7 @@ TEST(Experiments, HansenLambdaIsComparedAtEqualRollouts) {
 
 TEST(Experiments, Fig4WritesItsBaselines) {
   ArmConfig c = default_fig4_config();
+  c.make_task = lsps::apps::circle_task;
   c.links = 4;
   c.iterations = 3;
   c.seeds = 2;
@@ -142,4 +147,4 @@ TEST(Experiments, Fig4WritesItsBaselines) {
 }
 
 }  // namespace
-}  // namespace lsps::apps::experiments
+}  // namespace lsps::learner::experiments

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <stdexcept>
 
-namespace lsps::apps::experiments {
+namespace lsps::learner::experiments {
 
 void write_curves_csv(const std::string& path, const std::vector<Curve>& curves, const std::vector<std::string>& columns) {
   std::ofstream f(path);
@@ -36,4 +36,4 @@ bool run_gnuplot(const std::string& script_path, const std::string& script) {
   return std::system(cmd.c_str()) == 0;
 }
 
-}  // namespace lsps::apps::experiments
+}  // namespace lsps::learner::experiments

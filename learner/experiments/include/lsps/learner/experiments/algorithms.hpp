@@ -10,7 +10,7 @@
 #include "lsps/learner/reward_weighted.hpp"
 #include "lsps/learner/weighting.hpp"
 
-namespace lsps::apps::experiments {
+namespace lsps::learner::experiments {
 
 // kPowerAdaptive is Kober & Peters' adaptive PoWER (a variance per parameter); kPowerAdaptiveJoint
 // the per-joint action-space variant (PePPcEr diagonal with W = 0). kCmaes is CMA-ES with all of
@@ -53,4 +53,4 @@ std::unique_ptr<learner::Learner> make_learner(Algorithm a, const AlgorithmSetti
                                                const Eigen::MatrixXd& features, int joints,
                                                std::uint64_t seed);
 
-}  // namespace lsps::apps::experiments
+}  // namespace lsps::learner::experiments

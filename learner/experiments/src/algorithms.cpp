@@ -1,10 +1,10 @@
-#include "lsps/apps/experiments/algorithms.hpp"
+#include "lsps/learner/experiments/algorithms.hpp"
 
 #include "lsps/learner/cmaes_learner.hpp"
 #include "lsps/learner/peppcer.hpp"
 #include "lsps/learner/power.hpp"
 
-namespace lsps::apps::experiments {
+namespace lsps::learner::experiments {
 
 std::string to_string(Algorithm a) {
   switch (a) {
@@ -99,4 +99,4 @@ std::unique_ptr<learner::Learner> make_learner(Algorithm a, const AlgorithmSetti
   return nullptr;
 }
 
-}  // namespace lsps::apps::experiments
+}  // namespace lsps::learner::experiments

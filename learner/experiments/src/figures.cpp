@@ -1,4 +1,4 @@
-#include "lsps/apps/experiments/figures.hpp"
+#include "lsps/learner/experiments/figures.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -9,13 +9,13 @@
 #include <mutex>
 #include <stdexcept>
 
-#include "lsps/apps/experiments/arm_runner.hpp"
+#include "lsps/learner/experiments/episode_runner.hpp"
 #include "lsps/learner/peppcer.hpp"
 #include "lsps/learner/rt_bridge.hpp"
 #include "lsps/rt/features.hpp"
 #include "plot.hpp"
 
-namespace lsps::apps::experiments {
+namespace lsps::learner::experiments {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -59,18 +59,18 @@ std::uint64_t run_seed(const ArmConfig& c, int seed_index) { return c.first_seed
 struct OneRun {
   std::vector<double> curve;
   int effective_latent = -1;
-  ArmRunStats stats;
+  RunStats stats;
 };
 
 OneRun one_run(const ArmConfig& c, Algorithm a, const AlgorithmSettings& s, const Eigen::MatrixXd& features,
                int seed_index) {
-  const sim::CircleTracking task{sim::PlanarArm(c.links), sim::CircleSettings{0.4, 0.3, 0.2, c.steps}};
+  const OfflineTask task = c.make_task(c.links, c.steps);
   const std::uint64_t seed = run_seed(c, seed_index);
   // The same episode-noise stream seed and W seed per seed index for every algorithm.
   auto learner = make_learner(a, s, features, c.links, 0x9e3779b97f4a7c15ULL ^ seed);
   rt::Rng rng(seed);
   OneRun out;
-  out.curve = run_arm_learning(*learner, task, features, rng, c.iterations, s.rollouts, &out.stats);
+  out.curve = run_learning(*learner, task, features, rng, c.iterations, s.rollouts, &out.stats);
   if (const auto* p = dynamic_cast<const learner::Peppcer*>(learner.get())) out.effective_latent = p->effective_latent();
   if (out.stats.update_failures > 0)
     std::fprintf(stderr, "%s, seed %llu: %d failed updates kept the previous policy (first: %s)\n",
@@ -82,6 +82,7 @@ OneRun one_run(const ArmConfig& c, Algorithm a, const AlgorithmSettings& s, cons
 }  // namespace
 
 Fig3Result run_fig3(const ArmConfig& c, const std::vector<Algorithm>& algorithms, const std::string& out_dir) {
+  if (!c.make_task) throw std::invalid_argument("fig3: no task (ArmConfig::make_task)");
   if (c.seeds < 1 || c.iterations < 1) throw std::invalid_argument("fig3: need seeds >= 1 and iterations >= 1");
   std::filesystem::create_directories(out_dir);
   const Eigen::MatrixXd features = make_features(c);
@@ -176,6 +177,7 @@ void mean_std(const std::vector<double>& v, double& m, double& sd) {
 
 Fig4Result run_fig4(const ArmConfig& c, Algorithm variant, int max_latent, int window, const std::string& out_dir,
                     const std::vector<Algorithm>& baselines, int min_latent) {
+  if (!c.make_task) throw std::invalid_argument("fig4: no task (ArmConfig::make_task)");
   if (c.seeds < 1 || c.iterations < window || min_latent < 1 || max_latent < min_latent)
     throw std::invalid_argument("fig4: need seeds >= 1, iterations >= window, 1 <= min_latent <= max_latent");
   std::filesystem::create_directories(out_dir);
@@ -266,4 +268,4 @@ Fig4Result run_fig4(const ArmConfig& c, Algorithm variant, int max_latent, int w
   return res;
 }
 
-}  // namespace lsps::apps::experiments
+}  // namespace lsps::learner::experiments

@@ -4,9 +4,9 @@
 #include <thread>
 #include <vector>
 
-#include "lsps/apps/experiments/figures.hpp"
+#include "lsps/learner/experiments/figures.hpp"
 
-namespace lsps::apps::experiments {
+namespace lsps::learner::experiments {
 
 void parallel_for(int jobs, int threads, const std::function<void(int)>& fn) {
   std::atomic<int> next{0};
@@ -30,4 +30,4 @@ void parallel_for(int jobs, int threads, const std::function<void(int)>& fn) {
   if (first_error) std::rethrow_exception(first_error);
 }
 
-}  // namespace lsps::apps::experiments
+}  // namespace lsps::learner::experiments

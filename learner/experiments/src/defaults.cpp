@@ -1,7 +1,7 @@
 // The settings the committed Fig. 3/4 results were produced with (docs/results/README.md explains each).
-#include "lsps/apps/experiments/figures.hpp"
+#include "lsps/learner/experiments/figures.hpp"
 
-namespace lsps::apps::experiments {
+namespace lsps::learner::experiments {
 
 ArmConfig default_fig3_config() {
   ArmConfig c;
@@ -36,4 +36,4 @@ ArmConfig default_fig4_config() {
   return c;
 }
 
-}  // namespace lsps::apps::experiments
+}  // namespace lsps::learner::experiments

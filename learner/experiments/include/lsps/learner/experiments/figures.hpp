@@ -7,11 +7,17 @@
 #include <string>
 #include <vector>
 
-#include "lsps/apps/experiments/algorithms.hpp"
+#include "lsps/learner/experiments/algorithms.hpp"
+#include "lsps/learner/experiments/episode_runner.hpp"
 
-namespace lsps::apps::experiments {
+namespace lsps::learner::experiments {
+
+// The task of a run: the `links`-link arm tracking its circle over `steps` steps (the wiring
+// supplies it from sim/arm: apps/include/lsps/apps/circle_task.hpp).
+using TaskFactory = std::function<OfflineTask(int links, int steps)>;
 
 struct ArmConfig {
+  TaskFactory make_task;  // required
   int links = 20;
   int steps = 50;           // T
   int features = 19;        // P
@@ -68,10 +74,10 @@ Fig4Result run_fig4(const ArmConfig& config, Algorithm peppcer_variant, int max_
 // the outcome does not depend on scheduling.
 void parallel_for(int jobs, int threads, const std::function<void(int)>& fn);
 
-}  // namespace lsps::apps::experiments
+}  // namespace lsps::learner::experiments
 
-namespace lsps::apps::experiments {
+namespace lsps::learner::experiments {
 // The documented settings of the committed results (docs/results/README.md).
 ArmConfig default_fig3_config();
 ArmConfig default_fig4_config();
-}  // namespace lsps::apps::experiments
+}  // namespace lsps::learner::experiments

@@ -1,27 +1,24 @@
-#include "lsps/apps/experiments/arm_runner.hpp"
+#include "lsps/learner/experiments/episode_runner.hpp"
 
 #include <stdexcept>
 
-namespace lsps::apps::experiments {
+namespace lsps::learner::experiments {
 
-double tracking_cost(const sim::CircleTracking& task, const Eigen::MatrixXd& features, const Eigen::MatrixXd& theta) {
-  const Eigen::MatrixXd angles = theta * features;
-  Eigen::VectorXd d(task.steps());
-  task.distances(angles, d);
-  return d.sum();
+double trajectory_cost(const OfflineTask& task, const Eigen::MatrixXd& features, const Eigen::MatrixXd& theta) {
+  return task.cost(theta * features);
 }
 
-std::vector<double> run_arm_learning(learner::Learner& learner, const sim::CircleTracking& task,
-                                     const Eigen::MatrixXd& features, rt::Rng& rng, int iterations,
-                                     int rollouts_per_iteration, ArmRunStats* stats) {
+std::vector<double> run_learning(learner::Learner& learner, const OfflineTask& task, const Eigen::MatrixXd& features,
+                                 rt::Rng& rng, int iterations, int rollouts_per_iteration, RunStats* stats) {
+  if (!task.rewards || !task.cost || task.steps < 1) throw std::invalid_argument("run_learning: an incomplete task");
   std::vector<double> curve;
   curve.reserve(static_cast<std::size_t>(iterations) + 1);
-  curve.push_back(tracking_cost(task, features, learner.mean_theta()));
+  curve.push_back(trajectory_cost(task, features, learner.mean_theta()));
   const long batch_size = learner.rollouts_per_update();
   const long budget = rollouts_per_iteration > 0 ? rollouts_per_iteration : batch_size;
   learner::RolloutBatch batch(static_cast<std::size_t>(batch_size));
   learner::EpisodeParams episode;
-  Eigen::VectorXd distances(task.steps());
+  Eigen::VectorXd rewards(task.steps);
   long used = 0;  // rollouts spent so far
   int updates = 0;
   for (int it = 1; it <= iterations; ++it) {
@@ -34,9 +31,8 @@ std::vector<double> run_arm_learning(learner::Learner& learner, const sim::Circl
         r.noise_e = episode.noise_e;
         r.episode_id = episode.episode_id;
         r.policy_version = episode.policy_version;
-        const Eigen::MatrixXd angles = r.theta * features;  // a_t = Θ φ_t
-        task.distances(angles, distances);
-        r.rewards = distances.unaryExpr(&sim::CircleTracking::reward);
+        task.rewards(r.theta * features, rewards);  // a_t = Θ φ_t
+        r.rewards = rewards;
         r.terminal_reward = 0.0;
       }
       if (learner::Result u = learner.update(batch); !u) {
@@ -48,9 +44,9 @@ std::vector<double> run_arm_learning(learner::Learner& learner, const sim::Circl
       used += batch_size;
       ++updates;
     }
-    curve.push_back(tracking_cost(task, features, learner.mean_theta()));
+    curve.push_back(trajectory_cost(task, features, learner.mean_theta()));
   }
   return curve;
 }
 
-}  // namespace lsps::apps::experiments
+}  // namespace lsps::learner::experiments

@@ -6,9 +6,10 @@
 #include <exception>
 #include <map>
 
-#include "lsps/apps/experiments/figures.hpp"
+#include "lsps/apps/circle_task.hpp"
+#include "lsps/learner/experiments/figures.hpp"
 
-using namespace lsps::apps::experiments;
+using namespace lsps::learner::experiments;
 
 namespace {
 
@@ -66,6 +67,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   ArmConfig c3 = default_fig3_config();
+  c3.make_task = lsps::apps::circle_task;  // the paper's planar arm (sim/arm)
   std::string out3, weighting3 = "rtg", transform3 = "exp";
   std::vector<std::string> algs3 = {"peppcer_iso",          "peppcer_diag", "power_static", "power_adaptive",
                                     "power_adaptive_joint", "cmaes",        "cmaes_lambda"};
@@ -76,6 +78,7 @@ int main(int argc, char** argv) {
   fig3->add_option("--algorithms", algs3, all_names);
 
   ArmConfig c4 = default_fig4_config();
+  c4.make_task = lsps::apps::circle_task;
   std::string out4, weighting4 = "rtg", transform4 = "exp", variant4 = "peppcer_diag";
   int max_latent = 12, min_latent = 1, window = 50;
   std::vector<std::string> baselines4;
