@@ -11,30 +11,15 @@ from collections import Counter
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests" / "vm"))
-from hil_checks import Checks  # noqa: E402
+from hil_checks import Checks, read_rollout_log  # noqa: E402
 
 out = Path(sys.argv[1])
 check = Checks()
 
 
 def read_log(path):
-    import struct
-    import zlib
-    data = Path(path).read_bytes()
-    pos, n, damaged = 16, 0, 0
-    while pos < len(data):
-        if pos + 8 > len(data):
-            damaged += len(data) - pos
-            break
-        magic, length = struct.unpack_from("<II", data, pos)
-        end = pos + 12 + length
-        if magic != 0x31435252 or end > len(data) or \
-                struct.unpack_from("<I", data, pos + 8 + length)[0] != zlib.crc32(data[pos + 8:pos + 8 + length]):
-            damaged += len(data) - pos
-            break
-        n += 1
-        pos = end
-    return n, damaged
+    records, damaged = read_rollout_log(path)
+    return len(records), damaged
 
 
 lines = lambda p: (out / p).read_text().splitlines() if (out / p).exists() else []

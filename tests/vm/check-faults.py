@@ -15,45 +15,18 @@ The rollout log is read here with its own reader (the framing of learner/store/R
 zlib's CRC-32), not lsps's. Prints the figures; exits non-zero listing every failed check.
 """
 import json
-import struct
 import sys
-import zlib
 from pathlib import Path
 
-from hil_checks import Checks
+from hil_checks import Checks, read_rollout_log
 
 out = Path(sys.argv[1])
 joints = int(sys.argv[2])
 check = Checks()
 figures = []
 
-RECORD_MAGIC = 0x31435252
 ABORTED, REJECTED = 1 << 1, 1 << 3
-
-
-def read_log(path):
-    """(records as (kind, flags), damaged bytes) of a rollout log; a torn tail counts as damage."""
-    data = Path(path).read_bytes()
-    if data[:8] != b"LSPSRLOG":
-        return [], len(data)
-    pos, records, damaged = 16, [], 0
-    while pos < len(data):
-        if pos + 8 > len(data):
-            damaged += len(data) - pos
-            break
-        magic, length = struct.unpack_from("<II", data, pos)
-        end = pos + 8 + length + 4
-        if magic != RECORD_MAGIC or end > len(data):
-            damaged += len(data) - pos
-            break
-        payload = data[pos + 8:pos + 8 + length]
-        (crc,) = struct.unpack_from("<I", data, pos + 8 + length)
-        if crc != zlib.crc32(payload):
-            damaged += len(data) - pos
-            break
-        records.append(struct.unpack_from("<II", payload, 0))
-        pos = end
-    return records, damaged
+read_log = read_rollout_log
 
 
 def text(path):

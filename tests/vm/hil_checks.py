@@ -2,8 +2,12 @@
 run's results, the "the run itself was clean" checks, and splitting candump -L lines."""
 import csv
 import json
+import struct
 import sys
+import zlib
 from pathlib import Path
+
+ROLLOUT_RECORD_MAGIC = 0x31435252  # "RRC1"
 
 
 class Checks:
@@ -57,3 +61,30 @@ def candump_frames(path):
             continue
         cid, data = parts[2].split("#", 1)
         yield int(cid, 16), data
+
+
+def read_rollout_log(path):
+    """(records as (kind, flags), damaged bytes) of a rollout log, read with this reader of its
+    own (learner/store/README.md: 16-byte header, then magic | length | payload | CRC-32(payload),
+    zlib's CRC-32), not lsps's. Stops at the first damage; a torn tail counts as damage."""
+    data = Path(path).read_bytes()
+    if data[:8] != b"LSPSRLOG":
+        return [], len(data)
+    pos, records, damaged = 16, [], 0
+    while pos < len(data):
+        if pos + 8 > len(data):
+            damaged += len(data) - pos
+            break
+        magic, length = struct.unpack_from("<II", data, pos)
+        end = pos + 8 + length + 4
+        if magic != ROLLOUT_RECORD_MAGIC or end > len(data):
+            damaged += len(data) - pos
+            break
+        payload = data[pos + 8:pos + 8 + length]
+        (crc,) = struct.unpack_from("<I", data, pos + 8 + length)
+        if crc != zlib.crc32(payload):
+            damaged += len(data) - pos
+            break
+        records.append(struct.unpack_from("<II", payload, 0))
+        pos = end
+    return records, damaged
