@@ -139,6 +139,10 @@ LearningSession::Event LearningSession::accept(LoggedEpisode& e) {
         if (last) eval_needed_ = true;
       }
     }
+    if (update_waits_for_evaluation_ && !eval_needed_) {
+      update_waits_for_evaluation_ = false;
+      run_update(ev, e.wall_s);
+    }
     return ev;
   }
   // A sample.
@@ -158,7 +162,14 @@ LearningSession::Event LearningSession::accept(LoggedEpisode& e) {
   best_return_ = std::max(best_return_, e.total_return());
   batch_.push_back(e.rollout());
   ++counters_.samples_used;
-  if (static_cast<int>(batch_.size()) == batch_size_) run_update(ev, e.wall_s);
+  if (static_cast<int>(batch_.size()) == batch_size_) {
+    // The round's evaluation is not in yet (it was aborted and its retry runs after the samples
+    // already handed out): the update waits for it. So policy k is always evaluated before update
+    // k + 1, whatever the timing, and a replay, which proposes episodes only as the log asks for
+    // them, takes the same decisions as the live run.
+    if (eval_needed_) update_waits_for_evaluation_ = true;
+    else run_update(ev, e.wall_s);
+  }
   return ev;
 }
 

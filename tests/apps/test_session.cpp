@@ -4,6 +4,7 @@
 // is rejected, counted and replaced and the learner never sees it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <deque>
 
 #include "lsps/apps/learner_factory.hpp"
@@ -69,12 +70,16 @@ LearningSession make_session(const Settings& s, const TaskShape& shape) {
 
 // Runs `session` live to the end: propose everything that can be decided, run the oldest, repeat.
 // Sample number `nan_every` (1-based, 0 = never) gets a NaN reward. Appends to `episodes`.
+// Evaluation number k (1-based) in `abort_evaluations` is aborted (a bus fault), as on a robot.
 void run_live(LearningSession& session, const TaskShape& shape, std::vector<LoggedEpisode>& episodes,
-              int nan_every = 0) {
+              int nan_every = 0, const std::vector<int>& abort_evaluations = {}) {
   std::deque<EpisodeParams> queue;
   auto ep = std::make_unique<EpisodeParams>();
-  int samples = 0;
-  for (const auto& e : episodes) samples += e.kind == EpisodeKind::kSample;
+  int samples = 0, evaluations = 0;
+  for (const auto& e : episodes) {
+    samples += e.kind == EpisodeKind::kSample;
+    evaluations += e.kind == EpisodeKind::kEvaluation;
+  }
   while (!session.done()) {
     while (session.next_episode(*ep)) queue.push_back(*ep);
     ASSERT_FALSE(queue.empty()) << "the session waits for nothing";
@@ -83,6 +88,10 @@ void run_live(LearningSession& session, const TaskShape& shape, std::vector<Logg
     const bool sample = !front.evaluation;
     if (sample) ++samples;
     LoggedEpisode e = simulate(front, shape, sample && nan_every > 0 && samples % nan_every == 0);
+    if (!sample && std::count(abort_evaluations.begin(), abort_evaluations.end(), ++evaluations) > 0) {
+      e.aborted = true;
+      e.completed = false;
+    }
     session.accept(e);
     episodes.push_back(e);
   }
@@ -246,5 +255,54 @@ TEST(LearningSession, TheGuardEndsTheRunOnTheBestEvaluatedPolicyAndReplaysExactl
     EXPECT_EQ(resumed.learner().mean_theta(), reference.learner().mean_theta());
     EXPECT_EQ(resumed.counters().guard_rejections, rejections);
     expect_same_history(reference, resumed);
+  }
+}
+
+// An evaluation aborted by a bus fault is run again after the samples already handed out (the
+// executor runs what it was given in order). The update waits for that retry: policy k is
+// evaluated before update k + 1, and the replay of the log — which proposes episodes only as the
+// log asks for them — takes the same decisions. (The soak found the old behaviour: the update ran
+// first, the retry evaluated policy k but was booked for round k + 1, and --resume refused the log.)
+TEST(LearningSession, AnAbortedEvaluationIsRunAgainBeforeTheNextUpdateAndReplaysExactly) {
+  const Settings s = small_arm("peppcer");
+  const TaskShape shape = task_shape(s);
+  LearningSession reference = make_session(s, shape);
+  std::vector<LoggedEpisode> log;
+  run_live(reference, shape, log, 0, {2, 4, 5});  // evaluations 4 and 5: one round, twice
+  ASSERT_TRUE(reference.done());
+  EXPECT_EQ(reference.counters().rejected_aborted, 3u);
+  EXPECT_EQ(reference.counters().samples_used,
+            static_cast<std::uint64_t>(s.run.iterations * s.run.rollouts_per_iteration));
+  int recorded = 0;
+  for (const LoggedEpisode& e : log) {
+    if (e.kind != EpisodeKind::kEvaluation || e.aborted) continue;
+    ++recorded;
+    EXPECT_EQ(e.policy_version, e.iteration) << "episode " << e.episode_id << ": policy " << e.policy_version
+                                             << " evaluated for round " << e.iteration;
+  }
+  EXPECT_EQ(recorded, s.run.iterations + 1);
+  for (const auto& p : reference.history()) EXPECT_TRUE(std::isfinite(p.eval_return)) << "round " << p.iteration;
+  // The whole log, and prefixes of it continued live with the same faults, replay exactly.
+  for (std::size_t cut : {log.size(), log.size() / 2, std::size_t{10}}) {
+    SCOPED_TRACE("cut after " + std::to_string(cut) + " episodes");
+    LearningSession resumed = make_session(s, shape);
+    std::vector<LoggedEpisode> episodes(log.begin(), log.begin() + static_cast<std::ptrdiff_t>(cut));
+    for (LoggedEpisode e : episodes) ASSERT_NO_THROW(resumed.replay(e));
+    run_live(resumed, shape, episodes, 0, {2, 4, 5});
+    ASSERT_EQ(episodes.size(), log.size());
+    EXPECT_EQ((reference.learner().mean_theta() - resumed.learner().mean_theta()).cwiseAbs().maxCoeff(), 0.0);
+    expect_same_history(reference, resumed);
+    // The same samples in the same order and the same evaluations in the same order. Where a
+    // retry falls among the samples may differ: after a resume the retry is handed out before the
+    // rest of the batch, in the live run it came behind the samples already handed out.
+    for (const EpisodeKind kind : {EpisodeKind::kSample, EpisodeKind::kEvaluation}) {
+      std::vector<Eigen::MatrixXd> want, got;
+      for (const auto& e : log)
+        if (e.kind == kind) want.push_back(e.theta);
+      for (const auto& e : episodes)
+        if (e.kind == kind) got.push_back(e.theta);
+      ASSERT_EQ(got.size(), want.size());
+      for (std::size_t i = 0; i < want.size(); ++i) EXPECT_EQ(got[i], want[i]) << "episode " << i << " of its kind";
+    }
   }
 }

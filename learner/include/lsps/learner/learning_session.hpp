@@ -100,6 +100,7 @@ class LearningSession {
   int round_ = 0;
   bool eval_needed_;
   bool eval_outstanding_ = false;
+  bool update_waits_for_evaluation_ = false;  // the batch is full, the round's evaluation is not in
   int eval_attempts_ = 0;
   std::deque<Eigen::MatrixXd> outstanding_samples_;  // Θ of proposed, not yet finished samples
   Eigen::MatrixXd outstanding_eval_;
