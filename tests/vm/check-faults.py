@@ -72,9 +72,11 @@ check(learner.get("samples_used") == iterations * rollouts,
 # flight is aborted, the drives are re-enabled once the emulator is back, and that episode runs again.
 check(bus.get("timeout_cycles", 0) >= 2, f"A: bus timeout cycles {bus.get('timeout_cycles')} >= 2 (the stop and the kill)")
 check(bus.get("late_replies", 0) >= 1, f"A: late replies {bus.get('late_replies')} >= 1 (the stopped emulator's, after SIGCONT)")
-check(learner.get("rejected_aborted", 0) >= 1,
-      f"A: aborted episodes {learner.get('rejected_aborted')} >= 1 (the one in flight at the kill)")
-check(rt.get("reactivations", 0) >= 1, f"A: re-activations {rt.get('reactivations')} >= 1")
+# (An episode is aborted only if one was in flight at the kill; between episodes — the reset ramp,
+# or waiting for the learner — the fault aborts nothing. Either way the drives fault and are
+# re-activated, and each aborted episode is flagged in the log and run again: checked below.)
+check(rt.get("reactivations", 0) >= 1, f"A: re-activations {rt.get('reactivations')} >= 1 (the kill faulted the drives)")
+check(rt.get("fault_ticks", 0) >= 1, f"A: fault ticks {rt.get('fault_ticks')} >= 1")
 check(rt.get("loop_runs") == rt.get("reactivations", -1) + 1, "A: one RT loop run per re-activation, plus the first")
 check(rt.get("rt_heap_allocations") == 0, f"A: RT heap allocations {rt.get('rt_heap_allocations')} == 0")
 expected = {"wrong_length": 1, "unknown_drive": 1, "remote_frames": 1, "unknown_id": 0, "extended_frames": 0,
@@ -86,7 +88,8 @@ check(emu2.get("enables") == joints, f"A: the restarted emulator's drives were e
 check(emu2.get("disables") == joints, f"A: ... and disabled at the end: {emu2.get('disables')} == {joints}")
 check_log_matches(a / "run", summary, "A")
 events = text(a / "run" / "events.log")
-check("rejected" in events, "A: events.log tells of the rejected episodes")
+check(events.count("rejected: aborted") == learner.get("rejected_aborted", -1),
+      f"A: events.log tells of each aborted episode ({events.count('rejected: aborted')})")
 figures.append(f"A: {learner.get('episodes')} episodes, {learner.get('rejected_aborted')} aborted and run again, "
                f"{rt.get('reactivations')} re-activations, {rt.get('fault_ticks')} fault ticks, "
                f"bus timeouts {rt.get('bus_timeouts')}, late replies {bus.get('late_replies')}")
