@@ -125,6 +125,7 @@ struct Run::State {
       }
     }
     sum.best_return = session->best_return();
+    sum.first_success = find_first_success(h);
   }
 
   // The metrics of episode `id` from the RT side (they are published in the tick that closes the

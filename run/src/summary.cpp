@@ -14,6 +14,13 @@ nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::js
 
 }  // namespace
 
+FirstSuccess find_first_success(const std::vector<learner::IterationPoint>& history) {
+  for (const learner::IterationPoint& p : history)
+    for (const auto& [name, value] : p.eval_metrics)
+      if (name == "success" && value >= 0.5) return FirstSuccess{true, p.iteration, p.rollouts, p.wall_s};
+  return FirstSuccess{};
+}
+
 std::string summary_json(const RunSummary& s) {
   nlohmann::json j;
   j["command"] = s.command;
@@ -33,6 +40,12 @@ std::string summary_json(const RunSummary& s) {
   j["final_eval_return"] = finite_or_null(s.final_eval_return);
   j["best_return"] = finite_or_null(s.best_return);
   for (const auto& [n, v] : s.final_metrics) j["final_metrics"][n] = finite_or_null(v);
+  // Time to skill: null until the task's success metric says the mean policy succeeded.
+  j["first_success"] = nullptr;
+  if (s.first_success.reached)
+    j["first_success"] = {{"iteration", s.first_success.iteration},
+                          {"rollouts", s.first_success.rollouts},
+                          {"wall_s", s.first_success.wall_s}};
   auto& c = j["learner"];
   c["episodes"] = s.counters.episodes;
   c["samples_used"] = s.counters.samples_used;
@@ -102,6 +115,14 @@ std::string summary_text(const RunSummary& s) {
       out << buf;
     }
     out << '\n';
+  }
+  if (s.first_success.reached) {
+    std::snprintf(buf, sizeof buf,
+                  "  time to skill: first successful mean policy after %d rollouts (update %d), %.1f s of run wall time\n",
+                  s.first_success.rollouts, s.first_success.iteration, s.first_success.wall_s);
+    out << buf;
+  } else {
+    out << "  time to skill: no successful mean policy (or the task reports no success metric)\n";
   }
   std::snprintf(buf, sizeof buf,
                 "RT thread (%s clock, %.1f Hz; %s):\n"

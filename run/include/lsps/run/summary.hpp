@@ -33,6 +33,19 @@ struct RtReport {
   std::uint64_t reactivation_failures = 0;  // ... that did not bring them back
 };
 
+// Time to skill: the first evaluation whose mean policy the task calls a success (an episode metric
+// named `success` >= 0.5; the nao-stand task reports one, see sim/nao/README.md). Run-wide: the
+// wall time and the rollouts count every session of a resumed run.
+struct FirstSuccess {
+  bool reached = false;
+  int iteration = 0;    // updates done when the successful policy was evaluated
+  int rollouts = 0;     // usable sample rollouts spent until then
+  double wall_s = 0.0;  // run wall time at that evaluation
+};
+
+// The first successful evaluation in `history` (not reached when the task has no `success` metric).
+FirstSuccess find_first_success(const std::vector<learner::IterationPoint>& history);
+
 struct RunSummary {
   std::string command;  // train, play
   std::string task, algorithm, backend;
@@ -48,6 +61,7 @@ struct RunSummary {
   std::uint64_t salvaged_records = 0;  // intact records after a damage, kept in rollouts.salvaged-*.lsrl
   double first_eval_return = 0.0, final_eval_return = 0.0, best_return = 0.0;
   std::vector<std::pair<std::string, double>> final_metrics;
+  FirstSuccess first_success;
   int iterations_done = 0;
   std::vector<std::pair<std::string, std::uint64_t>> bus_counters;  // Rig::bus_counters (CAN, the plant bus)
 };
