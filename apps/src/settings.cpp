@@ -68,6 +68,8 @@ std::vector<Field> fields(Settings& s) {
       {"nao", "alpha", &s.nao.alpha, "reward weight of the head height (<= 0: task default)"},
       {"nao", "beta", &s.nao.beta, "reward weight of the right foot height (<= 0: task default)"},
       {"nao", "right_foot_max_m", &s.nao.right_foot_max_m, "reward clip of the right-foot clearance (<= 0: task default)"},
+      {"nao", "right_foot_lowest_share", &s.nao.right_foot_lowest_share,
+       "share of the lowest right-sole corner in the reward's rf, in [0, 1] (0: the mean of the four corners)"},
       {"nao", "gamma", &s.nao.gamma, "reward weight of the left foot height (<= 0: task default)"},
       {"nao", "filmstrip", &s.nao.filmstrip, "PNG filmstrip of the final mean policy (\"\" = none)"},
       {"nao", "filmstrip_mode", &s.nao.filmstrip_mode, "headless | visualizer"},
@@ -302,6 +304,8 @@ void validate(const Settings& s) {
   require(std::isfinite(s.nao.alpha) && std::isfinite(s.nao.beta) && std::isfinite(s.nao.gamma) &&
               std::isfinite(s.nao.right_foot_max_m),
           "settings nao.alpha, nao.beta, nao.gamma and nao.right_foot_max_m must be finite (<= 0: the task's default)");
+  require(s.nao.right_foot_lowest_share >= 0.0 && s.nao.right_foot_lowest_share <= 1.0,
+          "setting nao.right_foot_lowest_share must be in [0, 1]");
   require_choice("nao.filmstrip_mode", s.nao.filmstrip_mode, "headless", "visualizer");
   require(s.can.first_node_id >= 1 && s.can.first_node_id <= 255, "setting can.first_node_id must be in 1..255");
   require(s.can.kp >= 0.0 && s.can.kd >= 0.0, "settings can.kp and can.kd must be >= 0");

@@ -21,6 +21,32 @@ TEST(OneLegStandReward, IsOneAtTheBestReachableValuesAndBelowElsewhere) {
   EXPECT_TRUE(std::isnan(r(std::nan(""), 0.0, 0.0)));
 }
 
+TEST(OneLegStandReward, TheLowestCornerShareMakesATiltedSolePayLess) {
+  NaoSensors tilted;  // heel up: corners mean 12 cm, lowest 5 cm
+  tilted.head_height_m = 0.44;
+  tilted.right_foot_mean_height_m = 0.12;
+  tilted.right_foot_height_m = 0.05;
+  NaoSensors flat = tilted;  // the whole sole at 9 cm: a lower mean, a higher lowest corner
+  flat.right_foot_mean_height_m = 0.09;
+  flat.right_foot_height_m = 0.09;
+  OneLegStandReward mean_only;
+  mean_only.right_foot_max_m = 0.12;
+  EXPECT_DOUBLE_EQ(mean_only.right_foot_m(tilted), 0.12);
+  EXPECT_GT(mean_only(tilted), mean_only(flat));  // the default pays for the tilt
+  OneLegStandReward blended = mean_only;
+  blended.right_foot_lowest_share = 0.5;
+  EXPECT_DOUBLE_EQ(blended.right_foot_m(tilted), 0.085);
+  EXPECT_DOUBLE_EQ(blended.right_foot_m(flat), 0.09);
+  EXPECT_LT(blended(tilted), blended(flat));
+  // Closed form: exp(α(h − h_max) + β(rf − rf_max)).
+  EXPECT_NEAR(blended(flat), std::exp(30.0 * (0.44 - 0.46) + 50.0 * (0.09 - 0.12)), 1e-12);
+  // A sole that sinks into the floor (negative lowest corner) counts as 0, not below.
+  NaoSensors pressed = tilted;
+  pressed.right_foot_mean_height_m = 0.01;
+  pressed.right_foot_height_m = -0.001;
+  EXPECT_DOUBLE_EQ(blended.right_foot_m(pressed), 0.005);
+}
+
 TEST(OneLegStandRunner, ZeroPolicyStandsStill) {
   OneLegStandRunner runner;
   NaoTheta theta = NaoTheta::Zero(kNaoJoints, runner.settings().features);

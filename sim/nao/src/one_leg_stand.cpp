@@ -26,8 +26,13 @@ double OneLegStandReward::operator()(double head_m, double right_foot_m,
 double right_foot_clearance_m(const NaoSensors& s) noexcept { return s.right_foot_mean_height_m; }
 double left_foot_clearance_m(const NaoSensors& s) noexcept { return s.left_foot_mean_height_m; }
 
+double OneLegStandReward::right_foot_m(const NaoSensors& s) const noexcept {
+  const double lowest = std::max(s.right_foot_height_m, 0.0);
+  return (1.0 - right_foot_lowest_share) * right_foot_clearance_m(s) + right_foot_lowest_share * lowest;
+}
+
 double OneLegStandReward::operator()(const NaoSensors& s) const noexcept {
-  return (*this)(s.head_height_m, right_foot_clearance_m(s), left_foot_clearance_m(s));
+  return (*this)(s.head_height_m, right_foot_m(s), left_foot_clearance_m(s));
 }
 
 namespace {

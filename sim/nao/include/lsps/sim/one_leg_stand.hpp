@@ -34,8 +34,16 @@ struct OneLegStandReward {
   double gamma_per_m = 50.0;  // left-foot clearance penalty
   double head_max_m = 0.46;   // head height with straight legs (zero pose, 459.5 mm)
   double right_foot_max_m = 0.08;
+  // rf = (1 − share)·(mean of the four corners) + share·(lowest corner), each clipped at 0, then
+  // clipped to right_foot_max_m. 0 (the default): the mean alone, which rises as soon as the heel
+  // lifts (a graded signal from StandInit) but also pays for a tilted sole whose low corner stays
+  // down — with the clip on the mean, learning stops at a strongly tilted sole. A share > 0 keeps
+  // the graded start and makes the lowest corner, what a one-leg stand needs, pay too.
+  double right_foot_lowest_share = 0.0;
 
   double lambda_max() const { return alpha_per_m * head_max_m + beta_per_m * right_foot_max_m; }
+  // The right-foot height the reward uses (before the clip to right_foot_max_m).
+  double right_foot_m(const NaoSensors& s) const noexcept;
   // Non-finite inputs give NaN (the caller counts and rejects the episode).
   double operator()(double head_m, double right_foot_m, double left_foot_m) const noexcept;
   double operator()(const NaoSensors& s) const noexcept;
