@@ -5,7 +5,8 @@
 
 Per seed: rollouts at the first evaluation whose mean policy is a success (right sole's lowest
 corner >= 5 cm, head >= 0.95 of StandInit: the task's `success` metric); evaluations after it that
-fall (head < 0.95 of StandInit) or are not a success; the final evaluation's clearance (lowest
+fall below the success head height (head < 0.95 of StandInit), that end on the floor (head < 0.5,
+the task's own "fallen") or are not a success; the final evaluation's clearance (lowest
 right-sole corner) and head fraction; guard rejections (events.log). A run meets the issue when its
 final evaluation is a success with clearance >= 7.6 cm and no evaluation after the first success falls.
 """
@@ -16,6 +17,7 @@ import sys
 
 CLEARANCE_M = 0.076
 HEAD_FRACTION = 0.95
+FALLEN_FRACTION = 0.5  # the task's own "fallen" (sim/nao: head below half its StandInit height)
 
 
 def load(run):
@@ -34,17 +36,17 @@ def count_guard(run):
 def main():
     out, seeds = sys.argv[1], sys.argv[2:]
     rows, firsts, ok_runs, final_ok, clean = [], [], 0, 0, 0
-    print("| seed | first success (rollouts) | falls after | not-success after | final clearance cm | final head | best clearance cm | guard | meets issue |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| seed | first success (rollouts) | head < 0.95 after | on the floor after | not-success after | final clearance cm | final head | best clearance cm | guard | meets issue |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for s in seeds:
         run = os.path.join(out, f"seed-{s}")
         try:
             curve = [r for r in load(run) if r["eval_return"] not in ("", "nan")]
         except OSError:
-            print(f"| {s} | (no run) | | | | | | | |")
+            print(f"| {s} | (no run) | | | | | | | | |")
             continue
         first = None
-        falls = misses = 0
+        falls = misses = fallen = 0
         for r in curve:
             ok = r["eval_success"] == "1"
             if first is None:
@@ -53,6 +55,8 @@ def main():
                 continue
             if float(r["eval_head_fraction"]) < HEAD_FRACTION:
                 falls += 1
+            if float(r["eval_head_fraction"]) < FALLEN_FRACTION:
+                fallen += 1
             if not ok:
                 misses += 1
         last = curve[-1]
@@ -64,7 +68,7 @@ def main():
         final_ok += last["eval_success"] == "1"
         clean += first is not None and falls == 0
         firsts.append(first if first is not None else float("inf"))
-        print(f"| {s} | {first if first is not None else 'never'} | {falls} | {misses} | {100 * clear:.1f} | "
+        print(f"| {s} | {first if first is not None else 'never'} | {falls} | {fallen} | {misses} | {100 * clear:.1f} | "
               f"{head:.3f} | {100 * best:.1f} | {count_guard(run)} | {'yes' if meets else 'no'} |")
     if firsts:
         med = statistics.median(firsts)
