@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "lsps/hal/control_task.hpp"
 #include "lsps/learner/store/atomic_file.hpp"
 
 namespace lsps::run {
@@ -17,7 +18,7 @@ nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::js
 FirstSuccess find_first_success(const std::vector<learner::IterationPoint>& history) {
   for (const learner::IterationPoint& p : history)
     for (const auto& [name, value] : p.eval_metrics)
-      if (name == "success" && value >= 0.5) return FirstSuccess{true, p.iteration, p.rollouts, p.wall_s};
+      if (name == hal::kSuccessMetric && value >= 0.5) return FirstSuccess{true, p.iteration, p.rollouts, p.wall_s};
   return FirstSuccess{};
 }
 

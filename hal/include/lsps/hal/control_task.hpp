@@ -24,6 +24,9 @@ using JointVector = RunCapacity::JointVector;
 
 // Task metrics per episode (e.g. the NAO's foot clearance): at most this many.
 inline constexpr int kMaxMetrics = 8;
+// A task that can tell a successful episode reports a metric of this name (1 = success, 0 = not);
+// the run summary's time to skill is the first evaluation of the mean policy where it is set.
+inline constexpr const char* kSuccessMetric = "success";
 
 class ControlTask {
  public:

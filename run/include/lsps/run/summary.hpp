@@ -33,8 +33,8 @@ struct RtReport {
   std::uint64_t reactivation_failures = 0;  // ... that did not bring them back
 };
 
-// Time to skill: the first evaluation whose mean policy the task calls a success (an episode metric
-// named `success` >= 0.5; the nao-stand task reports one, see sim/nao/README.md). Run-wide: the
+// Time to skill: the first evaluation whose mean policy the task calls a success (the episode metric
+// hal::kSuccessMetric >= 0.5; the nao-stand task reports one, see sim/nao/README.md). Run-wide: the
 // wall time and the rollouts count every session of a resumed run.
 struct FirstSuccess {
   bool reached = false;

@@ -65,7 +65,7 @@ struct OneLegStandSettings {
 struct OneLegStandResult {
   double reward = 0.0;
   double head_height_m = 0.0;
-  double right_foot_m = 0.0;      // reward clearance (mean of corners)
+  double right_foot_m = 0.0;      // mean of the sole corners (the reward's rf when right_foot_lowest_share = 0)
   double left_foot_m = 0.0;
   double right_foot_min_m = 0.0;  // lowest right sole corner (the "foot above the ground")
   double min_head_height_m = 0.0;  // lowest head height during the episode

@@ -23,7 +23,7 @@ class NaoSensorSource {
 // Metric names, in the order OneLegStandTask::episode_metrics writes them.
 inline constexpr int kOneLegStandMetrics = 7;
 inline constexpr const char* kOneLegStandMetricNames[kOneLegStandMetrics] = {
-    "head_height_m", "right_foot_m", "left_foot_m", "right_foot_min_m", "min_head_height_m", "head_fraction", "success"};
+    "head_height_m", "right_foot_m", "left_foot_m", "right_foot_min_m", "min_head_height_m", "head_fraction", hal::kSuccessMetric};
 
 class OneLegStandTask final : public hal::ControlTask {
  public:
