@@ -16,6 +16,7 @@ option(LSPS_BUILD_APPS "Build the lsps command" ON)
 option(LSPS_BUILD_LEARNER "Build learner/" ON)
 option(LSPS_BUILD_HAL "Build hal/" ON)
 option(LSPS_BUILD_RUN "Build run/ (the learning-run library; needs hal/ and learner/)" ON)
+option(LSPS_BUILD_PYTHON "Build python/ (import lsps; needs pybind11-dev, python3-dev; not in sanitizer builds)" ON)
 
 # Target-specific code generation for a robot's own CPU (e.g. "-march=native" on the controller,
 # "-mcpu=cortex-a72" for a Raspberry Pi 4). Empty by default so builds run on any x86-64.
@@ -33,7 +34,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 # The folders, in the direction the includes point (see docs/architecture.md).
 add_subdirectory(rt)
-foreach(dir hal learner run sim apps)
+foreach(dir hal learner run sim apps python)
   string(TOUPPER ${dir} DIR_UPPER)
   if(LSPS_BUILD_${DIR_UPPER} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})

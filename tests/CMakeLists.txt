@@ -17,7 +17,7 @@ add_custom_target(lsps_tsan_tests)
 add_subdirectory(support)
 
 # An area switched off with -DLSPS_BUILD_<AREA>=OFF (e.g. apps/ in the aarch64 cross build) takes its tests along.
-foreach(area rt hal learner sim apps vm)
+foreach(area rt hal learner sim apps vm python)
   string(TOUPPER ${area} AREA_UPPER)
   if(DEFINED LSPS_BUILD_${AREA_UPPER} AND NOT LSPS_BUILD_${AREA_UPPER})
     message(STATUS "tests/${area}: not built (LSPS_BUILD_${AREA_UPPER}=OFF)")

@@ -72,6 +72,7 @@ RunSummary train(const TrainOptions& opt) {
   ro.loop = loop_options(s);
   ro.quiet = opt.quiet;
   ro.stop_request = opt.stop_request;
+  ro.on_iteration = opt.on_iteration;
 
   // Refuse a folder that holds another run before any backend starts.
   if (!resuming && (fs::exists(fs::path(ro.folder) / learner::store::kRolloutLogFile) ||

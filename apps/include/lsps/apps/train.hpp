@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <stdexcept>
 #include <string>
 
@@ -37,6 +38,9 @@ struct TrainOptions {
   bool quiet = false;                // no progress line
   RigFactory rig_factory;            // empty: make_rig
   const std::atomic<bool>* stop_request = nullptr;  // set by SIGINT / SIGTERM: stop at the next episode boundary
+  // Called on the learner thread after every evaluated policy (a host's own progress display: the
+  // Python module's callback). Empty: none.
+  std::function<void(const learner::IterationPoint&)> on_iteration;
 };
 
 // Throws CommandError.
