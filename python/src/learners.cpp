@@ -135,7 +135,7 @@ void bind_learners(py::module_& m) {
                       "The sampling stream (xoshiro256**, normals by Box-Muller): the same seed gives the "
                       "same numbers as the lsps command's learner thread and every target.")
       .def(py::init<std::uint64_t>(), py::arg("seed"))
-      .def("reseed", &rt::Rng::reseed, py::arg("seed"))
+      .def("reseed", &rt::Rng::reseed, "Restart the stream from a seed.", py::arg("seed"))
       .def("normal", &rt::Rng::normal, "One standard normal draw.")
       .def("uniform01", &rt::Rng::uniform01, "One uniform draw in (0, 1).");
 
@@ -143,7 +143,7 @@ void bind_learners(py::module_& m) {
                                  "What a task tells the learner: sizes, the features Phi (P x T) and the "
                                  "initial mean M (D x P).")
       .def(py::init<>())
-      .def_readwrite("task", &learner::TaskShape::task)
+      .def_readwrite("task", &learner::TaskShape::task, "Its name (written into policy files).")
       .def_readwrite("joints", &learner::TaskShape::joints, "D")
       .def_readwrite("features", &learner::TaskShape::features, "P")
       .def_readwrite("steps", &learner::TaskShape::steps, "T")
@@ -194,12 +194,12 @@ void bind_learners(py::module_& m) {
   py::class_<Proposal>(m, "Proposal",
                        "The next episode a learner proposes: Theta = M + W Z^T + E (D x P), with the noise it "
                        "was drawn with (Z, P x N; E, D x P), which the rollout must carry back.")
-      .def_readonly("theta", &Proposal::theta)
-      .def_readonly("latent_z", &Proposal::latent_z)
-      .def_readonly("noise_e", &Proposal::noise_e)
-      .def_readonly("episode_id", &Proposal::episode_id)
-      .def_readonly("policy_version", &Proposal::policy_version)
-      .def_readonly("evaluation", &Proposal::evaluation)
+      .def_readonly("theta", &Proposal::theta, "Theta, D x P: run a_t = Theta phi_t.")
+      .def_readonly("latent_z", &Proposal::latent_z, "Z, P x N (zero for an evaluation; empty for PoWER / CMA-ES).")
+      .def_readonly("noise_e", &Proposal::noise_e, "E, D x P.")
+      .def_readonly("episode_id", &Proposal::episode_id, "Unique per learner.")
+      .def_readonly("policy_version", &Proposal::policy_version, "The policy version it was drawn from.")
+      .def_readonly("evaluation", &Proposal::evaluation, "True for the noise-free mean policy.")
       .def(
           "rollout",
           [](const Proposal& p, Eigen::VectorXd rewards, double terminal_reward, std::optional<Eigen::MatrixXd> actions) {
@@ -218,17 +218,17 @@ void bind_learners(py::module_& m) {
            py::arg("noise_e") = py::none(), py::arg("actions") = py::none(), py::arg("terminal_reward") = 0.0,
            py::arg("episode_id") = 0, py::arg("policy_version") = 0, py::arg("completed") = true,
            py::arg("aborted") = false)
-      .def_readwrite("theta", &Rollout::theta)
-      .def_readwrite("latent_z", &Rollout::latent_z)
-      .def_readwrite("noise_e", &Rollout::noise_e)
-      .def_readwrite("actions", &Rollout::actions)
-      .def_readwrite("rewards", &Rollout::rewards)
-      .def_readwrite("terminal_reward", &Rollout::terminal_reward)
-      .def_readwrite("episode_id", &Rollout::episode_id)
-      .def_readwrite("policy_version", &Rollout::policy_version)
-      .def_readwrite("completed", &Rollout::completed)
+      .def_readwrite("theta", &Rollout::theta, "Theta (D x P) the episode executed.")
+      .def_readwrite("latent_z", &Rollout::latent_z, "Z (P x N) it was drawn with; may be empty.")
+      .def_readwrite("noise_e", &Rollout::noise_e, "E (D x P) it was drawn with; may be empty.")
+      .def_readwrite("actions", &Rollout::actions, "Actions as executed, D x T (empty: Theta phi_t).")
+      .def_readwrite("rewards", &Rollout::rewards, "r_t, t = 1..T.")
+      .def_readwrite("terminal_reward", &Rollout::terminal_reward, "r_{T+1}.")
+      .def_readwrite("episode_id", &Rollout::episode_id, "The proposal's episode id.")
+      .def_readwrite("policy_version", &Rollout::policy_version, "The policy version it was drawn from.")
+      .def_readwrite("completed", &Rollout::completed, "All T steps ran.")
       .def_readwrite("aborted", &Rollout::aborted, "Cut short by a fault: dropped (and counted) by update().")
-      .def_readwrite("reward_nonfinite", &Rollout::reward_nonfinite)
+      .def_readwrite("reward_nonfinite", &Rollout::reward_nonfinite, "A reward was NaN or inf.")
       .def("total_return", &Rollout::total_return, "R = sum_t r_t + r_{T+1} (paper eq. 2).");
 
   py::class_<PyLearner>(m, "Learner",
@@ -265,12 +265,13 @@ void bind_learners(py::module_& m) {
           py::arg("eval_return"), py::arg("now") = false,
           "Report a noise-free evaluation's return; True when the guard rejects the policy (the next update "
           "starts from the best one seen; now=True goes back at once).")
-      .def_property_readonly("name", [](PyLearner& l) { return l.get().name(); })
+      .def_property_readonly("name", [](PyLearner& l) { return l.get().name(); }, "The algorithm, e.g. 'PePPcEr (isotropic)'.")
       .def_property_readonly("version", [](PyLearner& l) { return l.get().version(); },
                              "Policy changes so far (updates and guard restores).")
-      .def_property_readonly("rollouts_per_update", [](PyLearner& l) { return l.get().rollouts_per_update(); })
-      .def_property_readonly("shape", &PyLearner::shape)
-      .def_property_readonly("settings", &PyLearner::settings);
+      .def_property_readonly("rollouts_per_update", [](PyLearner& l) { return l.get().rollouts_per_update(); },
+                             "Rollouts it expects per update (H; CMA-ES: lambda).")
+      .def_property_readonly("shape", &PyLearner::shape, "The task's shape it was built for (TaskShape).")
+      .def_property_readonly("settings", &PyLearner::settings, "The settings it was built from.");
 }
 
 }  // namespace lsps::python

@@ -163,8 +163,8 @@ void bind_store(py::module_& m) {
                                             "A stretch of a rollout log the reader skipped (a damaged record up "
                                             "to the next intact one, or a torn tail).")
       .def_readonly("offset", &learner::store::DamagedRegion::offset, "Byte offset in the file.")
-      .def_readonly("bytes", &learner::store::DamagedRegion::bytes)
-      .def_readonly("problem", &learner::store::DamagedRegion::problem)
+      .def_readonly("bytes", &learner::store::DamagedRegion::bytes, "Length of the skipped stretch.")
+      .def_readonly("problem", &learner::store::DamagedRegion::problem, "What was wrong (magic, length, checksum, payload, torn tail).")
       .def("__repr__", [](const learner::store::DamagedRegion& d) {
         return "<lsps.DamagedRegion at byte " + std::to_string(d.offset) + ", " + std::to_string(d.bytes) +
                " bytes: " + d.problem + ">";
@@ -184,9 +184,9 @@ void bind_store(py::module_& m) {
       .def_readonly("q_cmd_rad", &LoggedEpisode::q_cmd_rad, "Commanded joints, T x D.")
       .def_readonly("q_meas_rad", &LoggedEpisode::q_meas_rad, "Measured joints, T x D.")
       .def_readonly("start_q_cmd_rad", &LoggedEpisode::start_q_cmd_rad, "The posture it started from, D.")
-      .def_readonly("position_clamps", &LoggedEpisode::position_clamps)
-      .def_readonly("velocity_clamps", &LoggedEpisode::velocity_clamps)
-      .def_readonly("nonfinite_actions", &LoggedEpisode::nonfinite_actions)
+      .def_readonly("position_clamps", &LoggedEpisode::position_clamps, "Ticks the executor clamped a joint to its limits.")
+      .def_readonly("velocity_clamps", &LoggedEpisode::velocity_clamps, "Ticks the executor limited a joint speed.")
+      .def_readonly("nonfinite_actions", &LoggedEpisode::nonfinite_actions, "Non-finite actions the executor refused.")
       .def_property_readonly("metrics", [](const LoggedEpisode& e) {
         py::dict d;
         for (const auto& [name, value] : e.metrics) d[py::str(name)] = value;
@@ -197,7 +197,7 @@ void bind_store(py::module_& m) {
   py::class_<RolloutLog>(m, "RolloutLog",
                          "The intact records of a rollout log (rollouts.lsrl), in file order; damaged stretches "
                          "are skipped and listed in .damaged, each costing its own record only.")
-      .def_readonly("path", &RolloutLog::path)
+      .def_readonly("path", &RolloutLog::path, "The file read.")
       .def("__len__", [](const RolloutLog& l) { return l.scan.episodes.size(); })
       .def(
           "__getitem__",
@@ -222,7 +222,7 @@ void bind_store(py::module_& m) {
           for (const auto& kv : e.metrics)
             if (std::find(names.begin(), names.end(), kv.first) == names.end()) names.push_back(kv.first);
         return names;
-      })
+      }, "The metric names the records carry, in order of first appearance.")
       .def("stack", &stack, py::arg("field"), py::arg("kind") = "",
            "One array field of every record (kind: None/'' for all, 'sample' or 'evaluation'), stacked: "
            "shape (E, rows, cols) or (E, n) for rewards / start_q_cmd_rad; a new array (one copy).")
@@ -236,10 +236,17 @@ void bind_store(py::module_& m) {
       [](const std::string& path) {
         auto log = std::make_unique<RolloutLog>();
         log->path = path;
+        std::string failure;
         {
+          // No Python call while the GIL is released: the error is raised after.
           py::gil_scoped_release release;
-          log->scan = as_format_error(path, [&] { return learner::store::scan_rollout_log(path); });
+          try {
+            log->scan = learner::store::scan_rollout_log(path);
+          } catch (const std::exception& e) {
+            failure = e.what();
+          }
         }
+        if (!failure.empty()) raise(errors().format_error, path + ": " + failure);
         return log;
       },
       py::arg("path"),
@@ -259,10 +266,10 @@ void bind_store(py::module_& m) {
              return p;
            }),
            py::arg("task"), py::arg("algorithm"), py::arg("version"), py::arg("policy"))
-      .def_readwrite("task", &PolicyFile::task)
-      .def_readwrite("algorithm", &PolicyFile::algorithm)
-      .def_readwrite("version", &PolicyFile::version)
-      .def_readwrite("policy", &PolicyFile::policy)
+      .def_readwrite("task", &PolicyFile::task, "The task it is for (arm-ik, nao-stand, ...).")
+      .def_readwrite("algorithm", &PolicyFile::algorithm, "The learner that wrote it.")
+      .def_readwrite("version", &PolicyFile::version, "The policy version (updates so far).")
+      .def_readwrite("policy", &PolicyFile::policy, "M, W, sigma^2 (a Policy).")
       .def("encode", &learner::store::encode_policy, "The file's text (with its CRC-32).")
       .def_static("decode", &learner::store::decode_policy, py::arg("text"), py::arg("origin") = "<string>",
                   "Parses a policy file's text; raises lsps.FormatError (format, checksum, sizes, values).")

@@ -13,8 +13,8 @@ void bind_tasks(py::module_& m) {
                              "A planar arm of d revolute joints with links of length 1/d, base at the origin; "
                              "each angle is relative to the previous link (paper Sec. V-A).")
       .def(py::init<int>(), py::arg("joints"))
-      .def_property_readonly("joints", &sim::PlanarArm::joints)
-      .def_property_readonly("link_length_m", &sim::PlanarArm::link_length_m)
+      .def_property_readonly("joints", &sim::PlanarArm::joints, "d, the number of joints")
+      .def_property_readonly("link_length_m", &sim::PlanarArm::link_length_m, "1/d [m]")
       .def(
           "end_effector_m",
           [](const sim::PlanarArm& a, const Eigen::Ref<const Eigen::VectorXd>& q_rad) {
@@ -39,8 +39,8 @@ void bind_tasks(py::module_& m) {
            }),
            py::arg("joints") = 20, py::arg("steps") = 50, py::arg("centre_x_m") = 0.4, py::arg("centre_y_m") = 0.3,
            py::arg("radius_m") = 0.2)
-      .def_property_readonly("steps", &sim::CircleTracking::steps)
-      .def_property_readonly("arm", &sim::CircleTracking::arm)
+      .def_property_readonly("steps", &sim::CircleTracking::steps, "T, the steps of one revolution")
+      .def_property_readonly("arm", &sim::CircleTracking::arm, "The arm (PlanarArm)")
       .def("target_m", [](const sim::CircleTracking& c, int t) { return Eigen::Vector2d(c.target_m(t)); },
            py::arg("t"), "The target at step t = 0..T-1.")
       .def(
