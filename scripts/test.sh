@@ -27,6 +27,16 @@ rm -rf build/consumer
 cmake -S tests/consumer -B build/consumer -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
 cmake --build build/consumer -j"$jobs"
 ctest --test-dir build/consumer --output-on-failure
+# The installed Python package (PREFIX/lib/pythonX.Y/site-packages/lsps) imports and learns, outside the build tree.
+site=$(dirname "$(dirname "$(find "$prefix" -name '_lsps*.so' | head -n1)")")
+(cd "$prefix" && PYTHONPATH="$site" /usr/bin/python3 -c '
+import lsps, numpy as np
+assert lsps.__file__.startswith("'"$prefix"'"), lsps.__file__
+l = lsps.Learner(lsps.Settings().set("arm.joints", 4).set("arm.steps", 10).set("policy.features", 5).set("policy.latent", 2))
+p = l.propose(lsps.Rng(1))
+l.update([l.propose(lsps.Rng(k)).rollout(np.full(10, 0.5 + 0.01 * k)) for k in range(l.rollouts_per_update)])
+print("installed python package:", lsps.__file__, l.name, "version", l.version)
+')
 
 # Further stages each area owns: fuzzing (tests/stages/), cross builds under qemu (toolchain/).
 for script in tests/stages/*.sh toolchain/test-*.sh; do

@@ -2,6 +2,8 @@
 lsps.train against `lsps train`, and one update by lsps.Learner against the run's own update and
 against `lsps update`, each compared exactly."""
 
+import os
+
 import numpy as np
 
 import lsps
@@ -55,3 +57,23 @@ def test_one_update_from_the_log_equals_the_run_and_lsps_update(cli_run, tmp_pat
     run_command("update", "--config", str(config), "--rollouts", str(folder / lsps.ROLLOUT_LOG),
                 "--policy", lsps.policy_path(str(folder), 0), "--out", str(out))
     assert_same_policy(ours, policy_arrays(out))
+
+
+def test_nao_stand_from_python_equals_the_command(tmp_path):
+    source = os.environ.get("LSPS_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+    overrides = ["run.iterations=1", "run.rollouts_per_iteration=4", "nao.filmstrip="]
+    config = os.path.join(source, "apps", "configs", "nao-stand.toml")
+    run_command("train", "--config", config, *sum((["--set", o] for o in overrides), []),
+                "--out", str(tmp_path / "cli"), "--quiet")
+    lsps.train(lsps.Settings.load(config, overrides), out=str(tmp_path / "py"))
+    assert_same_policy(policy_arrays(tmp_path / "cli" / lsps.POLICY_LATEST),
+                       policy_arrays(tmp_path / "py" / lsps.POLICY_LATEST))
+    a = lsps.read_rollout_log(str(tmp_path / "cli" / lsps.ROLLOUT_LOG))
+    b = lsps.read_rollout_log(str(tmp_path / "py" / lsps.ROLLOUT_LOG))
+    # Every measured joint from the second tick on. The first row of an episode is read before the
+    # plant's reset to StandInit takes effect: it is the posture held while the learner computed the
+    # update, and how many ticks that hold lasts depends on the learner thread's timing, not on the
+    # seed (two runs of the command here agree on it; the Python run's learner publishes later).
+    assert np.array_equal(a.stack("q_meas_rad")[:, 1:, :], b.stack("q_meas_rad")[:, 1:, :])
+    assert np.array_equal(a.stack("q_cmd_rad"), b.stack("q_cmd_rad"))
+    assert np.array_equal(a.column("return"), b.column("return"))

@@ -99,3 +99,25 @@ def test_same_seed_same_proposals_and_policy():
     a, b = run(), run()
     assert np.array_equal(a.mean, b.mean) and np.array_equal(a.projection, b.projection)
     assert np.array_equal(a.variance, b.variance)
+
+
+def test_every_algorithm_of_the_command_learns_from_python():
+    """Each learner the command offers, built from the same settings, improves the arm from Python."""
+    task = lsps.CircleTracking(6, 20)
+    for algorithm in ("peppcer", "peppcer-diag", "power", "power-adaptive", "power-adaptive-joint", "cmaes"):
+        s = small_arm_settings(**{"run.algorithm": algorithm, "run.rollouts_per_iteration": 12})
+        learner = lsps.Learner(s)
+        phi = learner.shape.features_pt
+        rng = lsps.Rng(4)
+        first = task.distances_m(learner.mean_theta() @ phi).sum()
+        for _ in range(25):
+            batch = []
+            for _ in range(learner.rollouts_per_update):
+                p = learner.propose(rng)
+                batch.append(p.rollout(task.rewards(p.theta @ phi)))
+            learner.update(batch)
+        last = task.distances_m(learner.mean_theta() @ phi).sum()
+        assert learner.version >= 25, algorithm
+        assert last < 0.9 * first, "%s: sum D %.3f -> %.3f" % (algorithm, first, last)
+        if algorithm == "cmaes":
+            assert learner.policy.projection.shape[1] == 0
