@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds and runs every test suite of lsps: the README's second command calls this (after setup.sh),
-# and so does CI. Stages: dev (ASan+UBSan), tsan (concurrency tests), release (+ install and a
-# consumer project), cross builds under qemu (toolchain/), the SocketCAN VM bench (tests/vm/).
+# and so does CI. Stages: dev (ASan+UBSan), tsan (concurrency tests), release (+ the Python tests, install,
+# a consumer project and the installed Python package), cross builds under qemu (toolchain/), the
+# SocketCAN VM bench (tests/vm/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
