@@ -15,10 +15,11 @@ add_library(lsps_apps STATIC
   src/train.cpp
   src/offline_update.cpp
   src/play.cpp
+  src/sweep_commands.cpp
   src/cli.cpp)
 target_include_directories(lsps_apps PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lsps_apps
-  PUBLIC lsps::run lsps::store lsps::learner lsps::sim_arm lsps::hal Threads::Threads
+  PUBLIC lsps::run lsps::sweep lsps::store lsps::learner lsps::sim_arm lsps::hal Threads::Threads
   PRIVATE tomlplusplus::tomlplusplus CLI11::CLI11 nlohmann_json::nlohmann_json
           $<BUILD_INTERFACE:lsps_warnings>)
 target_compile_definitions(lsps_apps PUBLIC LSPS_APPS_HAVE_HAL=1)

@@ -23,4 +23,20 @@ target_compile_features(lsps_run PUBLIC cxx_std_17)
 
 install(TARGETS lsps_run EXPORT lspsTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# sweep.hpp and report.hpp belong to lsps::sweep, which the lsps command uses and which is not
+# installed (it needs toml++'s compiled library): a control stack links one run, lsps::run.
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  PATTERN "sweep.hpp" EXCLUDE PATTERN "report.hpp" EXCLUDE)
+
+# Many runs: a sweep manifest expanded into deterministic runs, and the report that merges their
+# folders (sweep.hpp, report.hpp). Its own target because it reads TOML (Debian's toml++ is a
+# compiled library, which the cross sysroots do not have); the one-run library does not need it.
+find_package(tomlplusplus QUIET)
+if(TARGET tomlplusplus::tomlplusplus)
+  add_library(lsps_sweep STATIC src/sweep.cpp src/report.cpp)
+  add_library(lsps::sweep ALIAS lsps_sweep)
+  target_link_libraries(lsps_sweep PUBLIC lsps::run lsps::store
+    PRIVATE tomlplusplus::tomlplusplus $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:lsps_warnings>)
+else()
+  message(STATUS "lsps: lsps::sweep not built (no toml++)")
+endif()

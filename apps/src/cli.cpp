@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "lsps/apps/commands.hpp"
+#include "lsps/apps/sweep_commands.hpp"
 #include "lsps/apps/train.hpp"
 #include "lsps/learner/store/run_folder.hpp"
 
@@ -124,6 +125,33 @@ int run_cli(int argc, const char* const* argv, const RigFactory& rig_factory) {
 
   CLI::App* settings_cmd = app.add_subcommand("settings", "print every setting with its default, as TOML");
 
+  std::string sweep_manifest, slurm_script, lsps_exe;
+  long long sweep_index = -1;
+  bool sweep_list = false, sweep_commands = false, sweep_count = false;
+  CLI::App* sweep_cmd = app.add_subcommand(
+      "sweep", "a sweep manifest (seeds x settings): list its runs, print their lsps train commands (GNU parallel), "
+               "write a Slurm job-array script, or run one run by its index");
+  sweep_cmd->add_option("manifest", sweep_manifest, "sweep manifest (TOML)")->required();
+  CLI::Option* o_list = sweep_cmd->add_flag("--list", sweep_list, "print 'index id folder' per run");
+  CLI::Option* o_cmds = sweep_cmd->add_flag("--commands", sweep_commands, "print one lsps train command per run");
+  CLI::Option* o_count = sweep_cmd->add_flag("--count", sweep_count, "print the number of runs");
+  CLI::Option* o_index = sweep_cmd->add_option("--index", sweep_index,
+      "run run I here (0-based: $SLURM_ARRAY_TASK_ID, GNU parallel's {}); a started run resumes, a finished one is skipped");
+  CLI::Option* o_slurm = sweep_cmd->add_option("--slurm-script", slurm_script, "write a Slurm batch script (a job array over the runs)");
+  for (CLI::Option* a : {o_list, o_cmds, o_count, o_index, o_slurm})
+    for (CLI::Option* b : {o_list, o_cmds, o_count, o_index, o_slurm})
+      if (a != b) a->excludes(b);
+  sweep_cmd->add_option("--lsps", lsps_exe, "the lsps executable the commands and the script name (default: this one)");
+
+  std::string report_manifest, report_out;
+  std::vector<std::string> report_folders;
+  CLI::App* report_cmd = app.add_subcommand(
+      "report", "merge run folders into mean +- std per checkpoint (report.csv, report.md, report.png); "
+                "names the runs that are missing, unfinished or failed");
+  report_cmd->add_option("--manifest", report_manifest, "the sweep whose runs to merge (missing ones are named)");
+  report_cmd->add_option("folders", report_folders, "run folders (grouped by the settings they differ in)");
+  report_cmd->add_option("-o,--out", report_out, "report folder (default: <sweep out>/report, or ./report)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -174,6 +202,34 @@ int run_cli(int argc, const char* const* argv, const RigFactory& rig_factory) {
         return kExitRun;
       }
       return sum.rt.rt_heap_allocations == 0 ? 0 : kExitRun;
+    }
+    if (*sweep_cmd) {
+      SweepOptions o;
+      o.manifest = sweep_manifest;
+      o.mode = sweep_list ? SweepMode::kList
+               : sweep_commands ? SweepMode::kCommands
+               : sweep_count ? SweepMode::kCount
+               : o_index->count() > 0 ? SweepMode::kIndex
+               : !slurm_script.empty() ? SweepMode::kSlurmScript
+               : SweepMode::kSummary;
+      o.index = sweep_index;
+      o.slurm_script = slurm_script;
+      o.lsps_executable = lsps_exe;
+      o.rig_factory = rig_factory;
+      if (o.mode == SweepMode::kIndex) {
+        install_stop_handlers();
+        o.stop_request = &g_stop_requested;
+      }
+      return sweep_command(o, stdout);
+    }
+    if (*report_cmd) {
+      ReportOptions o;
+      o.manifest = report_manifest;
+      for (const std::string& f : report_folders) o.folders.emplace_back(f);
+      o.out = report_out;
+      if (!o.manifest.empty() && !o.folders.empty())
+        throw CommandError(kExitUsage, "lsps report: --manifest or run folders, not both");
+      return report_command(o, stdout);
     }
     if (*update_cmd) {
       UpdateOptions o;

@@ -6,6 +6,7 @@ add_library(lsps_store STATIC
   src/rollout_log.cpp
   src/policy_file.cpp
   src/learning_curve.cpp
+  src/gnuplot.cpp
   src/run_folder.cpp
   src/crash_point.cpp)
 add_library(lsps::store ALIAS lsps_store)

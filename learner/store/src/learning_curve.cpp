@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "lsps/learner/store/atomic_file.hpp"
+#include "lsps/learner/store/gnuplot.hpp"
 
 namespace lsps::learner::store {
 namespace {
@@ -22,20 +23,6 @@ double metric_of(const IterationPoint& p, const std::string& name) {
   for (const auto& [n, v] : p.eval_metrics)
     if (n == name) return v;
   return std::nan("");
-}
-
-std::string quote_for_shell(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-// A gnuplot string literal: inside single quotes gnuplot reads '' as one quote and nothing else
-// specially (an out path such as /tmp/it's must not end the string).
-std::string gp_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
 }
 
 // Which 1-based columns of the curve CSV hold at least one finite number: gnuplot refuses a plot
@@ -102,46 +89,24 @@ bool plot_curve(const std::filesystem::path& csv, const std::filesystem::path& p
     error = "no finite return in " + csv.string() + " to plot";
     return false;
   }
-  const std::filesystem::path script = png.string() + ".gp";
-  {
-    std::ofstream gp(script);
-    gp << "set terminal pngcairo size 900," << (lower ? 800 : 450) << " font 'sans,10' noenhanced\n"
-       << "set output " << gp_quote(png.string()) << "\n"
-       << "set datafile separator ','\nset datafile missing 'nan'\nset grid\nset key bottom right\n"
-       << "set xlabel 'rollouts'\n";
-    if (lower) gp << "set multiplot layout 2,1 title " << gp_quote(title) << "\n";
-    else gp << "set title " << gp_quote(title) << "\n";
-    gp << "set ylabel 'return'\nplot ";
-    for (std::size_t k = 0; k < series.size(); ++k)
-      gp << (k == 0 ? gp_quote(csv.string()) : std::string(", ''")) << " " << series[k];
-    gp << "\n";
-    if (lower) {
-      gp << "set ylabel " << gp_quote(primary_metric) << "\nset key top left\n"
-         << "plot " << gp_quote(csv.string()) << " using 2:" << metric_column << " with linespoints pt 7 ps 0.4 title "
-         << gp_quote(primary_metric + " (mean policy)") << "\n"
-         << "unset multiplot\n";
-    }
-    if (!gp) {
-      error = "cannot write " + script.string();
-      return false;
-    }
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 900," << (lower ? 800 : 450) << " font 'sans,10' noenhanced\n"
+     << "set output " << gnuplot_quote(png.string()) << "\n"
+     << "set datafile separator ','\nset datafile missing 'nan'\nset grid\nset key bottom right\n"
+     << "set xlabel 'rollouts'\n";
+  if (lower) gp << "set multiplot layout 2,1 title " << gnuplot_quote(title) << "\n";
+  else gp << "set title " << gnuplot_quote(title) << "\n";
+  gp << "set ylabel 'return'\nplot ";
+  for (std::size_t k = 0; k < series.size(); ++k)
+    gp << (k == 0 ? gnuplot_quote(csv.string()) : std::string(", ''")) << " " << series[k];
+  gp << "\n";
+  if (lower) {
+    gp << "set ylabel " << gnuplot_quote(primary_metric) << "\nset key top left\n"
+       << "plot " << gnuplot_quote(csv.string()) << " using 2:" << metric_column << " with linespoints pt 7 ps 0.4 title "
+       << gnuplot_quote(primary_metric + " (mean policy)") << "\n"
+       << "unset multiplot\n";
   }
-  const std::string cmd = "gnuplot " + quote_for_shell(script.string()) + " 2>&1";
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  if (p == nullptr) {
-    error = "cannot run gnuplot";
-    return false;
-  }
-  std::string output;
-  char buf[256];
-  while (std::fgets(buf, sizeof buf, p) != nullptr) output += buf;
-  const int rc = ::pclose(p);
-  std::filesystem::remove(script);
-  if (rc != 0) {
-    error = "gnuplot failed (" + std::to_string(rc) + "): " + output;
-    return false;
-  }
-  return true;
+  return run_gnuplot(png.string() + ".gp", gp.str(), error);
 }
 
 }  // namespace lsps::learner::store
