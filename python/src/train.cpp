@@ -37,6 +37,8 @@ std::string train(apps::Settings settings, const std::string& out, const std::st
                   int extend_iterations, const py::object& progress, bool quiet) {
   apps::TrainOptions o;
   if (!out.empty()) settings.run.output = out;
+  // A bad setting is a SettingsError here, as from Settings.validate(), before any backend starts.
+  if (resume.empty()) apps::validate(settings);
   o.settings = std::move(settings);
   o.resume_dir = resume;
   o.extend_iterations = extend_iterations;

@@ -95,3 +95,36 @@ def test_nao_stand_on_the_simbody_backend(tmp_path):
     assert arrays["theta"].shape[1:] == (25, s["policy.features"])
     assert arrays["q_meas_rad"].shape[2] == 25
     assert summary["folder"] == str(tmp_path / "nao")
+
+
+def test_ctrl_c_stops_the_run_and_it_resumes(tmp_path):
+    """SIGINT during train() (Python's KeyboardInterrupt) stops the run at an episode boundary; the
+    folder resumes to the uninterrupted result."""
+    import signal
+
+    def settings():
+        return small_arm_settings(**{"run.iterations": 60, "run.rollouts_per_iteration": 30, "arm.joints": 20,
+                                     "arm.steps": 50, "policy.features": 19, "policy.latent": 5})
+
+    folder = tmp_path / "run"
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        lsps.train(settings(), out=str(folder))
+    timer.cancel()
+    stopped_at = lsps.read_curve(folder)["iteration"]
+    assert 0 < len(stopped_at) < 61, "the run was not stopped before its end"
+    assert not lsps.read_rollout_log(str(folder / lsps.ROLLOUT_LOG)).damaged
+    lsps.train(settings(), resume=str(folder))
+    lsps.train(settings(), out=str(tmp_path / "whole"))
+    a = lsps.read_policy(str(folder / lsps.POLICY_LATEST)).policy
+    b = lsps.read_policy(str(tmp_path / "whole" / lsps.POLICY_LATEST)).policy
+    assert np.array_equal(a.mean, b.mean) and np.array_equal(a.variance, b.variance)
+
+
+def test_bad_setting_is_a_settings_error_before_any_run(tmp_path):
+    s = small_arm_settings()
+    s["policy.latent"] = 11  # > arm.joints = 6
+    with pytest.raises(lsps.SettingsError):
+        lsps.train(s, out=str(tmp_path / "run"))
+    assert not (tmp_path / "run").exists()
