@@ -28,7 +28,7 @@ find_package(tomlplusplus REQUIRED)
 # build/<preset>/python on PYTHONPATH.
 set(LSPS_PYTHON_PACKAGE_DIR ${CMAKE_CURRENT_BINARY_DIR}/lsps)
 pybind11_add_module(lsps_python MODULE NO_EXTRAS
-  src/module.cpp src/errors.cpp src/settings.cpp src/learners.cpp src/tasks.cpp src/store.cpp src/train.cpp)
+  src/module.cpp src/errors.cpp src/settings.cpp src/learners.cpp src/tasks.cpp src/store.cpp src/train.cpp src/sweeps.cpp)
 set_target_properties(lsps_python PROPERTIES OUTPUT_NAME _lsps
   LIBRARY_OUTPUT_DIRECTORY ${LSPS_PYTHON_PACKAGE_DIR})
 target_link_libraries(lsps_python PRIVATE lsps_apps tomlplusplus::tomlplusplus lsps_warnings)

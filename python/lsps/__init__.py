@@ -26,6 +26,12 @@ Training::
 
     summary = lsps.train(s, out="runs/py", progress=print)
 
+Sweeps (many runs: a TOML manifest of seeds x settings, run by GNU parallel, Slurm or a loop)::
+
+    sweep = lsps.Sweep.load("sweep.toml")              # sweep.runs[i].id, .seed, .folder, .group
+    for i in range(len(sweep)): lsps.train(sweep.settings(i))
+    r = lsps.report(manifest="sweep.toml")             # r["groups"][name]["mean"]["eval_return"], ...
+
 Errors are lsps.Error subclasses (SettingsError, FormatError, LearnerError, RunError) or
 ValueError / TypeError for arrays of the wrong shape, each with the C++ library's message.
 
@@ -60,10 +66,13 @@ from ._lsps import (  # noqa: F401  (the public API)
     RunError,
     Settings,
     SettingsError,
+    Sweep,
+    SweepRun,
     TaskShape,
     features,
     read_policy,
     read_rollout_log,
+    report,
     task_shape,
     write_policy,
 )
@@ -72,8 +81,8 @@ from . import _lsps
 __all__ = [
     "CircleTracking", "DamagedRegion", "Error", "FormatError", "Learner", "LearnerError",
     "LoggedEpisode", "PlanarArm", "Policy", "PolicyFile", "Proposal", "Rng", "Rollout",
-    "RolloutLog", "RunError", "Settings", "SettingsError", "TaskShape", "features",
-    "read_policy", "read_rollout_log", "task_shape", "write_policy", "train", "read_curve",
+    "RolloutLog", "RunError", "Settings", "SettingsError", "Sweep", "SweepRun", "TaskShape", "features",
+    "read_policy", "read_rollout_log", "report", "task_shape", "write_policy", "train", "read_curve",
     "read_summary", "rollout_arrays", "policy_path", "ROLLOUT_LOG", "POLICY_LATEST", "CURVE_CSV",
     "SUMMARY_JSON", "SETTINGS_FILE",
 ]

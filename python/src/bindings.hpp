@@ -28,6 +28,7 @@ void bind_learners(py::module_& m);
 void bind_tasks(py::module_& m);
 void bind_store(py::module_& m);
 void bind_train(py::module_& m);
+void bind_sweeps(py::module_& m);
 
 // Raises lsps.<kind>(message).
 [[noreturn]] void raise(const py::object& kind, const std::string& message);

@@ -11,4 +11,5 @@ PYBIND11_MODULE(_lsps, m) {
   lsps::python::bind_tasks(m);
   lsps::python::bind_store(m);
   lsps::python::bind_train(m);
+  lsps::python::bind_sweeps(m);
 }
