@@ -14,8 +14,10 @@ from conftest import small_arm_settings
 
 
 def test_progress_callback_and_gil_released(tmp_path):
-    s = small_arm_settings(**{"run.iterations": 12, "run.rollouts_per_iteration": 16, "arm.joints": 12,
-                              "arm.steps": 50, "policy.features": 15})
+    # About 1.5 s of training here: long against the OS's scheduling on a loaded machine, so that
+    # only a held GIL can silence the other thread for half of it.
+    s = small_arm_settings(**{"run.iterations": 50, "run.rollouts_per_iteration": 30, "arm.joints": 20,
+                              "arm.steps": 50, "policy.features": 19, "policy.latent": 5})
     points = []
     ticks = []
     stop = threading.Event()
