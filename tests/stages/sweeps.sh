@@ -62,7 +62,7 @@ mkdir -p "$slurm/state" "$slurm/spool" "$slurm/munge"
 host=$(hostname -s)
 cat > "$slurm/slurm.conf" <<EOF
 ClusterName=lsps-ci
-SlurmctldHost=$host
+SlurmctldHost=$host(127.0.0.1)
 SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
@@ -82,7 +82,7 @@ ReturnToService=2
 MpiDefault=none
 SlurmctldLogFile=$slurm/slurmctld.log
 SlurmdLogFile=$slurm/slurmd.log
-NodeName=$host CPUs=$(nproc) State=UNKNOWN
+NodeName=$host NodeAddr=127.0.0.1 CPUs=$(nproc) State=UNKNOWN
 PartitionName=ci Nodes=$host Default=YES MaxTime=INFINITE State=UP
 EOF
 export SLURM_CONF="$slurm/slurm.conf"
