@@ -14,6 +14,8 @@ using namespace lsps::learner::experiments;
 namespace {
 
 std::string g_residual = "new";
+std::string g_eigensolver =
+    lsps::learner::default_eigensolver() == lsps::learner::Eigensolver::kLapack ? "lapack" : "eigen";
 
 void add_common(CLI::App& app, ArmConfig& c, std::string& out, std::string& weighting, std::string& transform) {
   app.add_option("--residual-mean", g_residual, "W/variance steps about the new mean (new) or the sampling mean (old)")
@@ -36,6 +38,9 @@ void add_common(CLI::App& app, ArmConfig& c, std::string& out, std::string& weig
   app.add_option("--power-sigma", s.power_static_sigma, "sigma of static PoWER");
   app.add_option("--w-scale", s.w_scale, "std of the random initial W entries");
   app.add_option("--cmaes-sigma", s.cmaes_sigma0, "CMA-ES sigma0");
+  app.add_option("--cmaes-eigensolver", g_eigensolver,
+                 "CMA-ES eigendecomposition: lapack (dsyevd; the default where built) or eigen (Eigen's solver)")
+      ->check(CLI::IsMember({"lapack", "eigen"}));
   app.add_option("--floor", s.variance_floor, "variance floor");
   app.add_option("--ceiling", s.variance_ceiling, "variance ceiling");
   app.add_option("--weighting", weighting, "rtg (reward-to-go Q_t) or return")->check(CLI::IsMember({"rtg", "return"}));
@@ -55,6 +60,8 @@ void apply_strings(ArmConfig& c, const std::string& weighting, const std::string
   c.algorithm.residual_mean =
       g_residual == "old" ? lsps::learner::ResidualMean::kSampling : lsps::learner::ResidualMean::kUpdated;
   c.algorithm.weighting.mode = weighting == "return" ? WeightMode::kReturn : WeightMode::kRewardToGo;
+  c.algorithm.cmaes_eigensolver =
+      g_eigensolver == "lapack" ? lsps::learner::Eigensolver::kLapack : lsps::learner::Eigensolver::kEigen;
   c.algorithm.weighting.transform = transform == "exp"     ? RewardTransform::kExponential
                                     : transform == "shift" ? RewardTransform::kShiftMin
                                                            : RewardTransform::kNone;

@@ -2,6 +2,8 @@
 // P = 19 features, n = 5 latent dimensions (goal for one PePPcEr update: <= 0.5 ms).
 #include <benchmark/benchmark.h>
 
+#include <string>
+
 #include "lsps/learner/cmaes_learner.hpp"
 #include "lsps/learner/peppcer.hpp"
 #include "lsps/learner/power.hpp"
@@ -81,6 +83,11 @@ void BM_CmaesGeneration(benchmark::State& state) {
   o.sigma0 = 0.1;
   o.lambda = kH;
   o.separable = state.range(0) != 0;
+  o.eigensolver = state.range(1) != 0 ? learner::Eigensolver::kLapack : learner::Eigensolver::kEigen;
+  if (o.eigensolver == learner::Eigensolver::kLapack && !learner::lapack_eigensolver_available()) {
+    state.SkipWithError("this build has no LAPACKE");
+    return;
+  }
   learner::Cmaes es(Eigen::VectorXd::Zero(kD * kP), o);
   rt::Rng rng(4);
   for (auto _ : state) {
@@ -88,9 +95,11 @@ void BM_CmaesGeneration(benchmark::State& state) {
     const Eigen::VectorXd f = x.colwise().squaredNorm().transpose();
     benchmark::DoNotOptimize(es.tell(x, f));
   }
-  state.SetLabel(o.separable ? "separable" : "full");
+  state.SetLabel(std::string(o.separable ? "separable" : "full") +
+                 (o.separable ? "" : o.eigensolver == learner::Eigensolver::kLapack ? ", LAPACK dsyevd" : ", Eigen solver"));
 }
-BENCHMARK(BM_CmaesGeneration)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+// Args: separable, eigensolver (0 Eigen, 1 LAPACK): the full CMA-ES with both solvers in one run.
+BENCHMARK(BM_CmaesGeneration)->Args({0, 0})->Args({0, 1})->Args({1, 0})->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

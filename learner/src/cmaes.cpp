@@ -8,7 +8,39 @@
 #include <stdexcept>
 #include <vector>
 
+#if LSPS_HAVE_LAPACKE
+#include <dlfcn.h>
+#include <lapacke.h>
+#endif
+
 namespace lsps::learner {
+
+#if LSPS_HAVE_LAPACKE
+bool lapack_eigensolver_available() { return true; }
+Eigensolver default_eigensolver() { return Eigensolver::kLapack; }
+#else
+bool lapack_eigensolver_available() { return false; }
+Eigensolver default_eigensolver() { return Eigensolver::kEigen; }
+#endif
+
+namespace {
+
+#if LSPS_HAVE_LAPACKE
+// A threaded OpenBLAS (Debian's pthread or OpenMP variant, where one is the liblapack alternative)
+// would spread one 380 × 380 decomposition over every core while the experiments already run one
+// seed per core: oversubscribed, it was 40–100× slower here. One thread, once, if OpenBLAS is the
+// LAPACK in use (the setting is OpenBLAS's, so it holds for the whole process).
+void use_one_blas_thread() {
+  static const bool done = [] {
+    using SetThreads = void (*)(int);
+    if (void* f = ::dlsym(RTLD_DEFAULT, "openblas_set_num_threads")) reinterpret_cast<SetThreads>(f)(1);
+    return true;
+  }();
+  (void)done;
+}
+#endif
+
+}  // namespace
 
 Cmaes::Cmaes(Eigen::VectorXd mean0, CmaesOptions options)
     : options_(options), mean_(std::move(mean0)), sigma_(options.sigma0) {
@@ -19,6 +51,8 @@ Cmaes::Cmaes(Eigen::VectorXd mean0, CmaesOptions options)
   const double n = static_cast<double>(n_index);
   lambda_ = options_.lambda > 0 ? options_.lambda : 4 + static_cast<int>(std::floor(3.0 * std::log(n)));
   if (lambda_ < 2) throw std::invalid_argument("CMA-ES: lambda must be >= 2");
+  if (options_.eigensolver == Eigensolver::kLapack && !lapack_eigensolver_available())
+    throw std::invalid_argument("CMA-ES: the LAPACK eigensolver is not in this build (no LAPACKE)");
   mu_ = lambda_ / 2;
   // w'_i = ln((λ+1)/2) − ln i for all λ (tutorial eq. 49); μ_eff over the positive ones, μ_eff⁻
   // (for eq. 51) over the rest.
@@ -157,12 +191,27 @@ Result Cmaes::tell(const Eigen::MatrixXd& x, const Eigen::VectorXd& fitness) {
 
 void Cmaes::decompose() {
   c_ = 0.5 * (c_ + c_.transpose());  // keep it exactly symmetric
+  // Round-off can make a tiny eigenvalue negative; it is clamped to keep sampling well-defined. A
+  // failed decomposition keeps the last B, D (the next lazy update tries again).
+#if LSPS_HAVE_LAPACKE
+  if (options_.eigensolver == Eigensolver::kLapack) {
+    use_one_blas_thread();
+    const auto n = static_cast<lapack_int>(c_.rows());
+    Eigen::MatrixXd vectors = c_;  // dsyevd overwrites it with the eigenvectors (column-major)
+    Eigen::VectorXd values(c_.rows());
+    if (LAPACKE_dsyevd(LAPACK_COL_MAJOR, 'V', 'L', n, vectors.data(), n, values.data()) == 0 && vectors.allFinite() &&
+        values.allFinite()) {
+      b_ = std::move(vectors);
+      d_ = values.cwiseMax(1e-300).cwiseSqrt();
+    }
+    last_decomposition_ = generation_;
+    return;
+  }
+#endif
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(c_);
   if (eig.info() == Eigen::Success) {
-    // Round-off can make a tiny eigenvalue negative; clamp to keep sampling well-defined.
-    const Eigen::VectorXd ev = eig.eigenvalues().cwiseMax(1e-300);
     b_ = eig.eigenvectors();
-    d_ = ev.cwiseSqrt();
+    d_ = eig.eigenvalues().cwiseMax(1e-300).cwiseSqrt();
   }
   last_decomposition_ = generation_;
 }

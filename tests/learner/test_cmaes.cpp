@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <functional>
 #include <vector>
@@ -196,6 +197,53 @@ TEST(Cmaes, BadTellKeepsState) {
   EXPECT_EQ(es.generation(), 0u);
   EXPECT_DOUBLE_EQ(es.sigma(), 0.3);
   EXPECT_EQ(es.mean(), Eigen::VectorXd::Ones(4));
+}
+
+// The two eigensolvers against each other: fed the same candidates and fitness, two CMA-ES that
+// differ only in the solver keep the same state to rounding (their B may differ in the signs and
+// order of equal eigenvalues' vectors, which the update never sees: it uses B D^-1 B^T), and each
+// decomposition reproduces its C.
+TEST(Cmaes, LapackAndEigenSolversAgree) {
+  if (!lapack_eigensolver_available()) GTEST_SKIP() << "this build has no LAPACKE (a cross build)";
+  CmaesOptions o;
+  o.sigma0 = 0.5;
+  o.lambda = 12;
+  o.eigensolver = Eigensolver::kEigen;
+  const int n = 12;  // the lazy rule decomposes after every generation here
+  Cmaes a(Eigen::VectorXd::Constant(n, 1.0), o);
+  o.eigensolver = Eigensolver::kLapack;
+  Cmaes b(Eigen::VectorXd::Constant(n, 1.0), o);
+  rt::Rng rng(3);
+  for (int g = 0; g < 80; ++g) {
+    const Eigen::MatrixXd x = a.ask(rng);
+    Eigen::VectorXd f(x.cols());
+    for (Eigen::Index k = 0; k < x.cols(); ++k)  // an ellipsoid: C must become anisotropic
+      for (int i = 0; i < n; ++i) f(k) += std::pow(10.0, 3.0 * i / (n - 1)) * x(i, k) * x(i, k);
+    ASSERT_TRUE(a.tell(x, f).ok);
+    ASSERT_TRUE(b.tell(x, f).ok);
+  }
+  EXPECT_NEAR(a.sigma(), b.sigma(), 1e-10 * a.sigma());
+  EXPECT_LT((a.mean() - b.mean()).norm(), 1e-10 * a.mean().norm());
+  EXPECT_LT((a.covariance() - b.covariance()).norm(), 1e-9 * a.covariance().norm());
+  EXPECT_GT(a.condition(), 20.0);  // far from the identity: the eigenvectors matter
+  EXPECT_NEAR(a.condition(), b.condition(), 1e-6 * a.condition());
+  for (const Cmaes* es : {&a, &b}) {
+    const Eigen::MatrixXd& B = es->eigenvectors();
+    const Eigen::VectorXd d2 = es->axis_lengths().cwiseAbs2();
+    EXPECT_LT((B.transpose() * B - Eigen::MatrixXd::Identity(n, n)).norm(), 1e-12);
+    EXPECT_LT((B * d2.asDiagonal() * B.transpose() - es->covariance()).norm(), 1e-12 * es->covariance().norm());
+  }
+}
+
+TEST(Cmaes, LapackSolverRefusedWhereNotBuilt) {
+  CmaesOptions o;
+  o.sigma0 = 0.3;
+  o.eigensolver = Eigensolver::kLapack;
+  if (lapack_eigensolver_available()) {
+    EXPECT_NO_THROW(Cmaes(Eigen::VectorXd::Ones(3), o));
+  } else {
+    EXPECT_THROW(Cmaes(Eigen::VectorXd::Ones(3), o), std::invalid_argument);
+  }
 }
 
 }  // namespace

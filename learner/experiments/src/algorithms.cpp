@@ -93,6 +93,7 @@ std::unique_ptr<learner::Learner> make_learner(Algorithm a, const AlgorithmSetti
       o.sigma0 = s.cmaes_sigma0;
       o.lambda = a == Algorithm::kCmaes ? 0 : s.cmaes_lambda;
       o.separable = a == Algorithm::kSepCmaes;
+      o.eigensolver = s.cmaes_eigensolver;
       return std::make_unique<learner::CmaesLearner>(mean0, o);
     }
   }

@@ -22,11 +22,23 @@
 
 namespace lsps::learner {
 
+// The symmetric eigensolver of the (lazy) decomposition C = B D² Bᵀ. LAPACK's divide-and-conquer
+// dsyevd (through LAPACKE, with Debian's OpenBLAS: a blocked tridiagonalisation) is several times
+// faster than Eigen's SelfAdjointEigenSolver at the hundreds of parameters of Fig. 3
+// (bench/learner: BM_CmaesDecompose); both give C to rounding, but rounding (and the sign of each
+// eigenvector) differs, so a run's samples, and with them a seed's results, differ between the two.
+enum class Eigensolver { kEigen, kLapack };
+// kLapack where this build has LAPACKE (LSPS_HAVE_LAPACKE), else kEigen.
+Eigensolver default_eigensolver();
+bool lapack_eigensolver_available();
+
 struct CmaesOptions {
   double sigma0 = 0.0;     // initial step size: required, > 0
   int lambda = 0;          // population size; 0 = Hansen's default 4 + ⌊3 ln N⌋
   bool separable = false;  // sep-CMA-ES: diagonal covariance (always positive weights only)
   bool active = true;      // negative weights for the worst λ − μ (the 2016 default)
+  // kLapack in a build without LAPACKE is refused (std::invalid_argument) by the constructor.
+  Eigensolver eigensolver = default_eigensolver();
 };
 
 class Cmaes {
@@ -64,6 +76,10 @@ class Cmaes {
   const Eigen::VectorXd& best_candidate() const { return best_x_; }
   // max/min eigenvalue ratio of C (as of the last decomposition).
   double condition() const;
+  // The last decomposition C = B D² Bᵀ: B's columns (orthonormal eigenvectors) and D's diagonal
+  // (the square roots of the eigenvalues, ascending); the identity and σ-free ones when separable.
+  const Eigen::MatrixXd& eigenvectors() const { return b_; }
+  const Eigen::VectorXd& axis_lengths() const { return d_; }
   bool separable() const { return options_.separable; }
 
  private:

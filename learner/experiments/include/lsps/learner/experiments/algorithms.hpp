@@ -2,6 +2,8 @@
 // documented choices; see docs/results/README.md).
 #pragma once
 
+#include "lsps/learner/cmaes.hpp"
+
 #include <memory>
 #include <string>
 #include <vector>
@@ -37,6 +39,7 @@ struct AlgorithmSettings {
   double w_scale = 0.3;              // W_ij ~ N(0, w_scale²) at start (PePPcEr)
   double cmaes_sigma0 = 0.3;         // CMA-ES σ₀ on vec(Θ)
   int cmaes_lambda = 30;             // λ of kCmaesLambda and sep-CMA-ES (kCmaes: Hansen's default)
+  learner::Eigensolver cmaes_eigensolver = learner::default_eigensolver();  // LAPACK's where built, else Eigen's
   int power_best_k = 0;              // importance sampling of adaptive PoWER (per parameter): best k
   double variance_floor = 1e-8;
   double variance_ceiling = 1.0;
