@@ -7,6 +7,21 @@
 #include "lsps/sim/planar_arm.hpp"
 
 namespace lsps::python {
+namespace {
+
+// D_t of a trajectory, after checking it is D x T (the message names the Python method).
+Eigen::VectorXd checked_distances(const sim::CircleTracking& c, const Eigen::Ref<const Eigen::MatrixXd>& angles_rad,
+                                  const char* method) {
+  if (angles_rad.rows() != c.arm().joints() || angles_rad.cols() != c.steps())
+    throw py::value_error(std::string(method) + ": angles must be D x T = " + std::to_string(c.arm().joints()) + " x " +
+                          std::to_string(c.steps()) + " (column t = a_t), got " + std::to_string(angles_rad.rows()) +
+                          " x " + std::to_string(angles_rad.cols()));
+  Eigen::VectorXd d(c.steps());
+  c.distances(angles_rad, d);
+  return d;
+}
+
+}  // namespace
 
 void bind_tasks(py::module_& m) {
   py::class_<sim::PlanarArm>(m, "PlanarArm",
@@ -46,23 +61,13 @@ void bind_tasks(py::module_& m) {
       .def(
           "distances_m",
           [](const sim::CircleTracking& c, const Eigen::Ref<const Eigen::MatrixXd>& angles_rad) {
-            if (angles_rad.rows() != c.arm().joints() || angles_rad.cols() != c.steps())
-              throw py::value_error("distances_m: angles must be D x T = " + std::to_string(c.arm().joints()) + " x " +
-                                    std::to_string(c.steps()) + " (column t = a_t), got " +
-                                    std::to_string(angles_rad.rows()) + " x " + std::to_string(angles_rad.cols()));
-            Eigen::VectorXd d(c.steps());
-            c.distances(angles_rad, d);
-            return d;
+            return checked_distances(c, angles_rad, "distances_m");
           },
           py::arg("angles_rad"), "D_t for a joint-angle trajectory (D x T, column t = a_t).")
       .def(
           "rewards",
           [](const sim::CircleTracking& c, const Eigen::Ref<const Eigen::MatrixXd>& angles_rad) {
-            if (angles_rad.rows() != c.arm().joints() || angles_rad.cols() != c.steps())
-              throw py::value_error("rewards: angles must be D x T = " + std::to_string(c.arm().joints()) + " x " +
-                                    std::to_string(c.steps()) + " (column t = a_t)");
-            Eigen::VectorXd d(c.steps());
-            c.distances(angles_rad, d);
+            Eigen::VectorXd d = checked_distances(c, angles_rad, "rewards");
             for (Eigen::Index t = 0; t < d.size(); ++t) d[t] = sim::CircleTracking::reward(d[t]);
             return d;
           },

@@ -56,20 +56,14 @@ double cell(const std::string& s) {
   return v;
 }
 
-std::string num(double v) {
+// Ten significant digits in report.csv (as curve.csv), four in the tables people read.
+std::string num(double v, int digits = 10) {
   if (!std::isfinite(v)) return "nan";
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
   return buf;
 }
-
-// Four significant digits for the tables people read (report.csv keeps ten).
-std::string short_num(double v) {
-  if (!std::isfinite(v)) return "nan";
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
+std::string short_num(double v) { return num(v, 4); }
 
 std::string csv_field(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
