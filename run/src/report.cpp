@@ -165,15 +165,22 @@ std::vector<RunOutcome> read_sweep_outcomes(const Sweep& sweep) {
 void group_by_settings(std::vector<RunOutcome>& runs) {
   // The keys whose values differ between runs (seed and output aside) name the groups.
   // Runs without readable settings (missing, failed) take no part in choosing the keys.
+  // A key differs when its runs hold more than one value for it, or some run lacks it: one pass
+  // over the runs (not every pair of them).
+  std::map<std::string, std::set<std::string>> values;
+  std::map<std::string, std::size_t> holders;
+  std::size_t with_settings = 0;
+  for (const RunOutcome& r : runs) {
+    if (r.settings.empty()) continue;
+    ++with_settings;
+    for (const auto& [k, v] : r.settings) {
+      values[k].insert(v);
+      ++holders[k];
+    }
+  }
   std::set<std::string> differing;
-  for (const RunOutcome& a : runs)
-    for (const RunOutcome& b : runs)
-      for (const auto& [k, v] : a.settings) {
-        if (b.settings.empty()) continue;
-        if (k == "run.seed" || k == "run.output") continue;
-        auto it = b.settings.find(k);
-        if (it == b.settings.end() || it->second != v) differing.insert(k);
-      }
+  for (const auto& [k, vs] : values)
+    if (k != "run.seed" && k != "run.output" && (vs.size() > 1 || holders[k] != with_settings)) differing.insert(k);
   for (RunOutcome& r : runs) {
     std::string g;
     for (const std::string& k : differing) {
