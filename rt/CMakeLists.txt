@@ -9,6 +9,12 @@ target_include_directories(lsps_rt PUBLIC
 target_link_libraries(lsps_rt PUBLIC Eigen3::Eigen Threads::Threads PRIVATE $<BUILD_INTERFACE:lsps_warnings>)
 target_compile_features(lsps_rt PUBLIC cxx_std_17)
 target_compile_options(lsps_rt PRIVATE -fno-exceptions -fno-rtti)
+# The executor's per-joint pass is an `omp simd` loop: -fopenmp-simd turns on only those pragmas (no
+# OpenMP runtime, no threads), for us and for every target that links lsps::rt.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(lsps_rt PUBLIC $<$<COMPILE_LANGUAGE:CXX>:-fopenmp-simd>)
+  target_compile_definitions(lsps_rt PUBLIC LSPS_RT_OPENMP_SIMD)
+endif()
 
 # The allocation probe: instrumentation that proves the RT thread does not allocate. Opt-in (it
 # interposes malloc), so it is its own static library that only test programs and apps link.

@@ -4,9 +4,9 @@
 
 namespace lsps::learner {
 
-LoggedEpisode from_record(const rt::RolloutRecord<Cap>& rec, EpisodeKind kind) {
+LoggedEpisode from_record(SentEpisode sent, const rt::RolloutRecord<Cap>& rec, EpisodeKind kind) {
   LoggedEpisode e;
-  static_cast<Rollout&>(e) = to_rollout(rec);
+  static_cast<Rollout&>(e) = to_rollout(std::move(sent), rec);
   e.kind = kind;
   e.q_cmd_rad = rec.q_cmd_rad.topRows(rec.steps).cast<double>();
   e.q_meas_rad = rec.q_meas_rad.topRows(rec.steps).cast<double>();

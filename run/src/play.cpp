@@ -45,6 +45,8 @@ PlayReport play(Rig& rig, const Eigen::MatrixXd& theta, std::uint64_t policy_ver
   ep->theta = theta;
   ep->evaluation = true;
   ep->policy_version = policy_version;
+  if (const rt::Status st = ep->plan_actions(rig.model->features); !rt::ok(st))
+    throw RunError(ErrorKind::kSettings, std::string("the policy's actions cannot be planned: ") + rt::to_string(st));
 
   std::atomic<bool> stop{false}, abort{false};
   PlayReport rep;

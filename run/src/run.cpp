@@ -56,6 +56,7 @@ struct Run::State {
   std::unique_ptr<hal::MetricsChannel> metrics;
   std::unique_ptr<hal::RunExecutor> exec;
   std::deque<hal::EpisodeMetrics> pending_metrics;
+  learner::EpisodesInFlight in_flight;  // Θ, Z, E of the episodes sent and not yet back
   RunSummary summary;
   double t0 = 0.0;
   double prior_wall_s = 0.0;
@@ -297,7 +298,7 @@ bool Run::learner_poll() {
     while (rt::RolloutRecord<Cap>* rec = s.rollouts->try_peek()) {
       busy = true;
       learner::LoggedEpisode e = learner::from_record(
-          *rec, rec->evaluation ? learner::EpisodeKind::kEvaluation : learner::EpisodeKind::kSample);
+          s.in_flight.take(rec->episode_id), *rec, rec->evaluation ? learner::EpisodeKind::kEvaluation : learner::EpisodeKind::kSample);
       s.rollouts->release();
       hal::EpisodeMetrics m;
       if (e.completed && s.find_metrics(e.episode_id, m))
@@ -341,6 +342,11 @@ bool Run::learner_poll() {
     // Keep the RT side supplied: publish every episode that can be decided now.
     while (rt::EpisodeParams<Cap>* slot = s.params->try_claim()) {
       if (!s.session->next_episode(*slot)) break;
+      // The tick runs planned rows: T × D × P multiply-adds here, none in the RT thread.
+      if (const rt::Status st = slot->plan_actions(s.rig.model->features); !rt::ok(st))
+        throw RunError(ErrorKind::kRun, "episode " + std::to_string(slot->episode_id) +
+                                            ": its actions could not be planned: " + rt::to_string(st));
+      s.in_flight.sent(*slot);
       s.params->publish();
       busy = true;
     }

@@ -27,6 +27,7 @@ int main() {
   rt::Rng rng(42);
   auto episode = std::make_unique<rt::EpisodeParams<Cap>>();
   rt::sample_episode(policy, rng, 1, *episode);
+  if (episode->plan_actions(model->features) != rt::Status::kOk) return 2;
   params->try_push(*episode);
 
   // The stack's own 1 kHz callback, here driven by a plain loop.

@@ -110,6 +110,7 @@ TEST(BusRt, ExecutorHoldsTheSafePostureWithinTwoCyclesOfSilentDrives) {
   ep->resize(model.size);
   ep->episode_id = 1;
   ep->theta.setConstant(0.3);
+  ASSERT_EQ(ep->plan_actions(model.features), lsps::rt::Status::kOk);
   params->publish();
   lsps::rt::NoReward<Cap> reward;
   b.set_all(0.0, 20.0, 0.5);

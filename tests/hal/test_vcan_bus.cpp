@@ -357,6 +357,7 @@ TEST(Vcan, StoppingTheEmulatorFaultsTheExecutorWithinTwoCycles) {
   ep->resize(model.size);
   ep->episode_id = 7;
   ep->theta.setConstant(0.2);
+  ASSERT_EQ(ep->plan_actions(model.features), lsps::rt::Status::kOk);
   params->publish();
   lsps::rt::NoReward<Cap> reward;
   b.set_all(0.0, 20.0, 0.5);

@@ -329,28 +329,42 @@ TEST(Learners, PpcaInitialisationRecoversAKnownModel) {
   EXPECT_FALSE(fit.projection.isZero(0.0));
 }
 
-TEST(Learners, RolloutRecordConversion) {
-  rt::RolloutRecord<Cap> rec;
+TEST(Learners, RolloutRecordConversionJoinsWhatWasSentByEpisodeId) {
+  // What the learner sent: Θ, Z, E of episodes 41, 42, 43 (41's record never comes: rejected).
+  EpisodesInFlight in_flight;
+  for (std::uint64_t id = 41; id <= 43; ++id) {
+    rt::EpisodeParams<Cap> p;
+    ASSERT_EQ(p.resize({3, 4, 2}), rt::Status::kOk);
+    p.episode_id = id;
+    p.theta.setConstant(0.5 + static_cast<double>(id));
+    p.latent_z.setConstant(0.1);
+    p.noise_e.setConstant(0.2);
+    p.actions.resize(5, 3);  // the plan (T = 5 steps × D = 3), as plan_actions leaves it
+    for (int t = 0; t < 5; ++t)
+      for (int j = 0; j < 3; ++j) p.actions(t, j) = 10.0 * t + j + (id == 42 ? 0.0 : 1000.0);
+    in_flight.sent(p);
+  }
+  rt::RolloutRecord<Cap> rec;  // what the RT side published for 42
   rec.size = {3, 4, 2};
   rec.steps = 5;
-  rec.theta.setConstant(3, 4, 0.5);
-  rec.latent_z.setConstant(4, 2, 0.1);
-  rec.noise_e.setConstant(3, 4, 0.2);
-  rec.actions.resize(5, 3);
-  for (int t = 0; t < 5; ++t)
-    for (int j = 0; j < 3; ++j) rec.actions(t, j) = 10.0 * t + j;
   rec.rewards.resize(5);
   rec.rewards << 1, 2, 3, 4, 5;
   rec.terminal_reward = 7.0;
   rec.completed = true;
   rec.episode_id = 42;
-  const Rollout r = to_rollout(rec);
+  const Rollout r = to_rollout(in_flight.take(42), rec);
   ASSERT_EQ(r.actions.rows(), 3);
   ASSERT_EQ(r.actions.cols(), 5);
-  EXPECT_DOUBLE_EQ(r.actions(2, 4), 42.0);  // joint 2, step 4
+  EXPECT_DOUBLE_EQ(r.actions(2, 4), 42.0);  // joint 2, step 4 of 42's plan
   EXPECT_DOUBLE_EQ(r.total_return(), 22.0);
   EXPECT_EQ(r.episode_id, 42u);
-  EXPECT_EQ(r.theta.rows(), 3);
+  ASSERT_EQ(r.theta.rows(), 3);
+  EXPECT_DOUBLE_EQ(r.theta(2, 3), 42.5);  // 42's Θ, not 41's
+  EXPECT_DOUBLE_EQ(r.latent_z(3, 1), 0.1);
+  EXPECT_DOUBLE_EQ(r.noise_e(0, 0), 0.2);
+  EXPECT_EQ(in_flight.size(), 1u);  // 41 skipped, 43 still out
+  EXPECT_THROW(in_flight.take(7), std::runtime_error);  // never sent
+  EXPECT_THROW(to_rollout(SentEpisode{}, rec), std::invalid_argument);  // joined with another episode
 }
 
 TEST(Learners, CmaesLearnerRejectsBadBatchesAndKeepsState) {

@@ -54,6 +54,12 @@ struct Fixture {
     ep.theta.setConstant(value);
     return ep;
   }
+  // Plans a_t = Θ φ_t on this side, as a learner does, and queues the episode. The plan of a
+  // non-finite Θ is refused and left empty, so the executor must reject it.
+  bool push(rt::EpisodeParams<Cap> ep) {
+    ep.plan_actions(model.features);
+    return params->try_push(ep);
+  }
   TickStatus tick(bool ok = true) { return exec->tick(q_meas, ok, reward, q_cmd); }
 };
 
@@ -64,7 +70,7 @@ TEST(Executor, AbsoluteModeCommandsThetaPhiAndRecordsEverything) {
   auto ep = f.episode(7, 0.0);
   for (int j = 0; j < 3; ++j)
     for (int k = 0; k < 4; ++k) ep.theta(j, k) = 0.1 * j + 0.02 * k;
-  ASSERT_TRUE(f.params->try_push(ep));
+  ASSERT_TRUE(f.push(ep));
   EXPECT_EQ(f.tick(), TickStatus::kReturning);  // jump to start, then hold
   for (int t = 0; t < 10; ++t) {
     EXPECT_EQ(f.tick(), t == 0 ? TickStatus::kEpisodeStarted : TickStatus::kRunning);
@@ -95,7 +101,7 @@ TEST(Executor, IncrementModeIntegratesActionsFromTheStartPosture) {
   ASSERT_EQ(f.exec->init(f.model, *f.params, *f.rollouts, f.q_meas), Status::kOk);
   auto ep = f.episode(1, 0.01);
   ep.theta(1, 2) = -0.03;
-  ASSERT_TRUE(f.params->try_push(ep));
+  ASSERT_TRUE(f.push(ep));
   f.tick();
   double q0 = 0.5, q1 = -0.25;
   for (int t = 0; t < 8; ++t) {
@@ -113,7 +119,7 @@ TEST(Executor, ClampsToPositionAndVelocityLimitsAndCountsEachClamp) {
   f.model.position_max_rad << 0.3, 10.0;
   f.model.velocity_max_rad_s << 1000.0, 2.0;  // joint 1: at most 0.02 rad per 10 ms tick
   ASSERT_EQ(f.exec->init(f.model, *f.params, *f.rollouts, f.q_meas), Status::kOk);
-  ASSERT_TRUE(f.params->try_push(f.episode(1, 1.0)));  // a_t = 1 rad on both joints
+  ASSERT_TRUE(f.push(f.episode(1, 1.0)));  // a_t = 1 rad on both joints
   f.tick();
   for (int t = 0; t < 5; ++t) {
     f.tick();
@@ -146,6 +152,7 @@ TEST(Executor, NonFiniteActionsAreRejectedPerJointAndCounted) {
   ep.resize(model.size);
   ep.theta.row(0).setConstant(std::numeric_limits<double>::max());
   ep.theta.row(1).setConstant(0.1);
+  ASSERT_EQ(ep.plan_actions(model.features), Status::kOk);  // Θ is finite; Θ φ is not
   ASSERT_TRUE(params->try_push(ep));
   rt::NoReward<Cap> none;
   exec->tick(q, true, none, cmd);
@@ -161,7 +168,7 @@ TEST(Executor, NonFiniteActionsAreRejectedPerJointAndCounted) {
 TEST(Executor, NonFiniteRewardFlagsTheRolloutAndIsCounted) {
   Fixture f(2, 3, 5, rt::ActionMode::kAbsolute);
   f.reward.nan_at = 2;
-  ASSERT_TRUE(f.params->try_push(f.episode(1, 0.1)));
+  ASSERT_TRUE(f.push(f.episode(1, 0.1)));
   for (int i = 0; i < 7; ++i) f.tick();
   auto* r = f.rollouts->try_peek();
   ASSERT_NE(r, nullptr);
@@ -180,13 +187,13 @@ TEST(Executor, HoldsThePostureAndCountsLearnerLateWhenNothingIsQueued) {
     EXPECT_DOUBLE_EQ(f.q_cmd(1), -0.1);
   }
   EXPECT_EQ(f.exec->counters().learner_late_ticks, 25u);
-  ASSERT_TRUE(f.params->try_push(f.episode(3, 0.0)));
+  ASSERT_TRUE(f.push(f.episode(3, 0.0)));
   EXPECT_EQ(f.tick(), TickStatus::kEpisodeStarted);  // starts in the same tick the params arrive
 }
 
 TEST(Executor, FullRolloutChannelHoldsInsteadOfLosingData) {
   Fixture f(2, 3, 2, rt::ActionMode::kAbsolute);
-  for (int e = 0; e < 6; ++e) ASSERT_TRUE(f.params->try_push(f.episode(e, 0.0)));
+  for (int e = 0; e < 6; ++e) ASSERT_TRUE(f.push(f.episode(e, 0.0)));
   for (int i = 0; i < 60; ++i) f.tick();
   // 4 rollout slots: 4 episodes completed and kept; the 5th waits, counted, never overwritten.
   EXPECT_EQ(f.exec->counters().episodes_completed, 4u);
@@ -201,26 +208,84 @@ TEST(Executor, FullRolloutChannelHoldsInsteadOfLosingData) {
   EXPECT_EQ(f.exec->counters().episodes_completed, 6u);
 }
 
-TEST(Executor, WrongSizedOrNonFiniteParamsAreRejectedNeverRun) {
+TEST(Executor, WrongSizedNonFiniteOrUnplannedParamsAreRejectedNeverRun) {
   Fixture f(3, 4, 5, rt::ActionMode::kAbsolute);
   rt::EpisodeParams<Cap> wrong;
-  wrong.resize({2, 4, 1});  // another robot
-  ASSERT_TRUE(f.params->try_push(wrong));
+  wrong.resize({2, 4, 1});  // another robot (planned: P matches, D does not)
+  ASSERT_TRUE(f.push(wrong));
   auto nan_ep = f.episode(2, 0.1);
   nan_ep.theta(1, 1) = std::nan("");
-  ASSERT_TRUE(f.params->try_push(nan_ep));
-  ASSERT_TRUE(f.params->try_push(f.episode(3, 0.1)));
+  ASSERT_TRUE(f.push(nan_ep));  // its plan is refused
+  ASSERT_TRUE(f.params->try_push(f.episode(4, 0.1)));  // never planned
+  rt::FeatureTable<Cap> longer;  // planned for another episode length
+  rt::FeatureSettings fs = f.model.features.settings();
+  fs.steps = 7;
+  ASSERT_EQ(longer.init(fs), Status::kOk);
+  auto other_length = f.episode(5, 0.1);
+  ASSERT_EQ(other_length.plan_actions(longer), Status::kOk);
+  ASSERT_TRUE(f.params->try_push(other_length));
+  ASSERT_TRUE(f.push(f.episode(3, 0.1)));
   f.tick();
   EXPECT_EQ(f.tick(), TickStatus::kEpisodeStarted);
   EXPECT_EQ(f.exec->episode_id(), 3u);
-  EXPECT_EQ(f.exec->counters().params_rejected, 2u);
+  EXPECT_EQ(f.exec->counters().params_rejected, 4u);
+}
+
+TEST(Executor, PlanActionsIsThetaPhiPerStepAndRefusesWhatCannotRun) {
+  Fixture f(3, 4, 6, rt::ActionMode::kAbsolute);
+  auto ep = f.episode(1, 0.0);
+  for (int j = 0; j < 3; ++j)
+    for (int k = 0; k < 4; ++k) ep.theta(j, k) = std::sin(1.0 + j + 3.0 * k);
+  ASSERT_EQ(ep.plan_actions(f.model.features), Status::kOk);
+  ASSERT_EQ(ep.actions.rows(), 6);
+  ASSERT_EQ(ep.actions.cols(), 3);
+  for (int t = 0; t < 6; ++t)
+    for (int j = 0; j < 3; ++j) {
+      double a = 0;  // independent: the sum written out
+      for (int k = 0; k < 4; ++k) a += ep.theta(j, k) * f.model.features.row(t)(k);
+      EXPECT_NEAR(ep.actions(t, j), a, 1e-15);
+    }
+  rt::FeatureTable<Cap> other;
+  rt::FeatureSettings fs;
+  fs.features = 5;
+  fs.steps = 6;
+  ASSERT_EQ(other.init(fs), Status::kOk);
+  EXPECT_EQ(ep.plan_actions(other), Status::kInvalidSize);  // P = 5 against Θ's 4 columns
+  EXPECT_EQ(ep.actions.rows(), 0);
+  ep.theta(2, 3) = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(ep.plan_actions(f.model.features), Status::kNonFinite);
+  EXPECT_EQ(ep.actions.rows(), 0);
+  EXPECT_FALSE(ep.planned_for(3, 4, 6));
+}
+
+TEST(Executor, TheRunningEpisodeHoldsItsParameterSlotUntilItsRolloutIsPublished) {
+  Fixture f(2, 3, 4, rt::ActionMode::kAbsolute);
+  ASSERT_TRUE(f.push(f.episode(1, 0.2)));
+  f.tick();  // jump to start
+  EXPECT_EQ(f.tick(), TickStatus::kEpisodeStarted);
+  // Nothing was copied out of the slot: it stays queued (and unwritable) while the episode runs.
+  EXPECT_EQ(f.params->size_approx(), 1u);
+  for (int t = 1; t < 4; ++t) EXPECT_EQ(f.tick(), TickStatus::kRunning);
+  EXPECT_EQ(f.params->size_approx(), 1u);
+  EXPECT_EQ(f.tick(), TickStatus::kEpisodeDone);
+  EXPECT_EQ(f.params->size_approx(), 0u);
+  ASSERT_NE(f.rollouts->try_peek(), nullptr);
+  f.rollouts->release();
+  // An aborted episode frees its slot too.
+  ASSERT_TRUE(f.push(f.episode(2, 0.2)));
+  f.tick();
+  EXPECT_EQ(f.tick(), TickStatus::kEpisodeStarted);
+  EXPECT_EQ(f.tick(false), TickStatus::kFault);
+  EXPECT_EQ(f.params->size_approx(), 0u);
+  ASSERT_NE(f.rollouts->try_peek(), nullptr);
+  EXPECT_TRUE(f.rollouts->try_peek()->aborted);
 }
 
 TEST(Executor, BusFaultAbortsTheEpisodeHoldsAndRecovers) {
   Fixture f(2, 3, 10, rt::ActionMode::kAbsolute, rt::ResetMode::kRampToStart);
   f.model.velocity_max_rad_s.setConstant(1.0);
   ASSERT_EQ(f.exec->init(f.model, *f.params, *f.rollouts, f.q_meas), Status::kOk);
-  ASSERT_TRUE(f.params->try_push(f.episode(1, 0.5)));
+  ASSERT_TRUE(f.push(f.episode(1, 0.5)));
   f.tick();
   for (int i = 0; i < 4; ++i) ASSERT_EQ(f.tick(), i == 0 ? TickStatus::kEpisodeStarted : TickStatus::kRunning);
   const JV held = f.q_cmd;

@@ -72,6 +72,7 @@ RunResult run_rt_and_learner(bool inject) {
     while (!rt_done.load(std::memory_order_acquire)) {
       if (params->size_approx() < 4) {
         rt::sample_episode(*policy, rng, next_id++, *ep);
+        ep->plan_actions(model->features);
         params->try_push(*ep);
       }
       while (rt::RolloutRecord<Cap>* r = rollouts->try_peek()) {

@@ -1,6 +1,6 @@
 // The firmware's text report, one line per record, the same on the chip and on the host:
+//   a <e> <t> <25 values>     planned raw actions a_t = Θ φ_t of step t (as the episode is drawn)
 //   rollout <e> <episode_id> <completed> <aborted> <steps>
-//   a <e> <t> <25 values>     raw actions a_t = Θ φ_t of step t
 //   q <e> <t> <25 values>     commanded positions after the executor's limits, rad
 //   r <e> <return> <terminal reward>
 //   counters <ticks> <started> <completed> <aborted> <learner late> <back-pressure> <rejected>
@@ -17,6 +17,11 @@ template <class Cap, class Writer>
 struct RolloutPrinter {
   Writer& out;
 
+  // The learner's side planned the episode's actions (the record does not repeat them).
+  void plan(int episode, const rt::EpisodeParams<Cap>& p) noexcept {
+    rows("a", episode, p.actions, static_cast<int>(p.actions.rows()), p.size.joints);
+  }
+
   void rollout(int episode, const rt::RolloutRecord<Cap>& r) noexcept {
     out.begin("rollout");
     out.integer(episode);
@@ -25,7 +30,6 @@ struct RolloutPrinter {
     out.integer(r.aborted ? 1 : 0);
     out.integer(r.steps);
     out.end();
-    rows("a", episode, r.actions, r.steps, r.size.joints);
     rows("q", episode, r.q_cmd_rad, r.steps, r.size.joints);
     out.begin("r");
     out.integer(episode);

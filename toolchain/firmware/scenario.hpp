@@ -22,7 +22,7 @@ inline constexpr int kJoints = 25;    // D (the NAO H25's joints)
 inline constexpr int kFeatures = 19;  // P
 inline constexpr int kLatent = 5;     // N
 // T, the steps of one episode, and the only capacity free to trade against RAM: every step costs
-// (3 D + 1 + P) scalars (actions, commands, measurements, reward; feature row).
+// (3 D + 1 + P) scalars (planned actions, commands, measurements, reward; feature row).
 inline constexpr int kSteps = LSPS_FW_STEPS;
 inline constexpr int kEpisodes = 3;
 inline constexpr std::uint64_t kSeed = 0x15b5'2025'0007ULL;
@@ -140,14 +140,18 @@ struct Scenario {
     return executor.init(model, params, rollouts, q_cmd_rad);
   }
 
-  // Runs kEpisodes episodes; each rollout goes to sink.rollout(episode, record) before its slot is freed.
+  // Runs kEpisodes episodes; each plan goes to sink.plan(episode, params) before it is queued, each
+  // rollout to sink.rollout(episode, record) before its slot is freed.
   template <class Sink>
   rt::Status run(LearnerSide<Cap>& learner, Sink& sink) noexcept {
     for (int e = 0; e < kEpisodes; ++e) {
       rt::EpisodeParams<Cap>* slot = params.try_claim();
       if (slot == nullptr) return rt::Status::kChannelFull;
-      const rt::Status st = rt::sample_episode(learner.policy, learner.rng, static_cast<std::uint64_t>(e), *slot);
+      rt::Status st = rt::sample_episode(learner.policy, learner.rng, static_cast<std::uint64_t>(e), *slot);
       if (!rt::ok(st)) return st;
+      st = slot->plan_actions(model.features);  // the learner's side plans a_t = Θ φ_t
+      if (!rt::ok(st)) return st;
+      sink.plan(e, *slot);
       params.publish();
       bool fault_armed = e == kFaultEpisode;
       rt::RolloutRecord<Cap>* record = nullptr;

@@ -31,7 +31,10 @@ std::vector<double> run_learning(learner::Learner& learner, const OfflineTask& t
         r.noise_e = episode.noise_e;
         r.episode_id = episode.episode_id;
         r.policy_version = episode.policy_version;
-        task.rewards(r.theta * features, rewards);  // a_t = Θ φ_t
+        // a_t = Θ φ_t, formed once: the task scores it and the learner gets it as the executed
+        // actions (as a run's record delivers them), instead of forming Θ φ again in its update.
+        r.actions.noalias() = r.theta * features;
+        task.rewards(r.actions, rewards);
         r.rewards = rewards;
         r.terminal_reward = 0.0;
       }

@@ -140,6 +140,8 @@ OneLegStandResult OneLegStandRunner::run(const NaoTheta& theta) {
   params->resize({kNaoJoints, settings_.features, 0});
   params->theta = theta;
   params->episode_id = ++e.episodes;
+  if (!rt::ok(params->plan_actions(e.model.features)))
+    throw std::logic_error("OneLegStand: the actions of a finite theta could not be planned");
   e.params.publish();
 
   // Executor and plant take turns, as on the RT loop over a lockstep bus: read the plant, one tick

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "lsps/learner/rollout.hpp"
+#include "lsps/learner/rt_bridge.hpp"
 #include "lsps/rt/capacity.hpp"
 #include "lsps/rt/rollout_record.hpp"
 
@@ -54,8 +55,9 @@ struct LoggedEpisode : Rollout {
   const Rollout& rollout() const { return *this; }
 };
 
-// Copies the fixed-capacity record the RT thread published (on the learner's side); the Rollout part
-// is rt_bridge's to_rollout(), the one conversion of a record into what the learner learns from.
-LoggedEpisode from_record(const rt::RolloutRecord<Cap>& rec, EpisodeKind kind);
+// Copies the fixed-capacity record the RT thread published (on the learner's side), joined with the
+// learner's copy of what it sent; the Rollout part is rt_bridge's to_rollout(), the one conversion
+// of a record into what the learner learns from.
+LoggedEpisode from_record(SentEpisode sent, const rt::RolloutRecord<Cap>& rec, EpisodeKind kind);
 
 }  // namespace lsps::learner

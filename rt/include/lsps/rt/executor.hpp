@@ -6,10 +6,12 @@
 //   holding   — command the hold posture; as soon as the learner has queued EpisodeParams and the
 //               rollout channel has a free slot, start the episode (in the same tick). Otherwise
 //               count "learner late" (or "rollout back-pressure") and keep holding.
-//   running   — step t < T: a_t = Θ φ_t, target = a_t or q_{t-1} + a_t, non-finite targets rejected
+//   running   — step t < T: a_t is row t of the episode's planned actions (Θ φ_t, computed on the
+//               learner's side: EpisodeParams::plan_actions), target = a_t or q_{t-1} + a_t, non-finite targets rejected
 //               (hold that joint), rate-limited by the velocity limit, clamped to position limits;
 //               the reward of step t-1 is taken from this tick's measurement. At t = T: the terminal
-//               reward, publish the rollout, go to returning.
+//               reward, publish the rollout, go to returning. The episode's parameter slot is
+//               held (not copied) while it runs and released when its rollout is published.
 //   returning — back to the start posture per ResetMode, then holding.
 //   fault     — a bus fault (joints not ok): the in-flight rollout is published marked aborted, the
 //               last commanded posture is held; when the joints are ok again, returning.
@@ -19,6 +21,7 @@
 //   Scalar terminal_reward(const JointVector& q_meas_rad) noexcept;
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -26,6 +29,12 @@
 #include "lsps/rt/executor_model.hpp"
 #include "lsps/rt/rollout_record.hpp"
 #include "lsps/rt/spsc_queue.hpp"
+
+// The tick's non-finite checks (x − x == 0) are what keeps a NaN or an overflow from reaching a
+// drive; -ffast-math lets the compiler assume them away.
+#if defined(__FAST_MATH__)
+#error "lsps/rt/executor.hpp must not be compiled with -ffast-math (it removes the non-finite checks)"
+#endif
 
 namespace lsps::rt {
 
@@ -85,11 +94,11 @@ class Executor {
     params_in_ = &params_in;
     rollouts_out_ = &rollouts_out;
     last_cmd_ = initial_q_cmd_rad;
-    action_.setZero(model.size.joints);
     // Largest change of the command per tick (+inf where there is no rate limit).
     max_step_ = model.velocity_max_rad_s * model.period_s;
     phase_ = Phase::kReturning;
     record_ = nullptr;
+    params_ = nullptr;
     step_ = 0;
     counters_ = ExecutorCounters{};
     return Status::kOk;
@@ -138,14 +147,17 @@ class Executor {
   const ExecutorModel<Cap>* model() const noexcept { return model_; }
 
  private:
+  // Starting an episode costs what any tick costs: no copy of Θ, Z or E (they stay with the learner)
+  // and no pass over the plan (its sizes are checked; plan_actions checked its values).
   bool try_begin_episode() noexcept {
     for (;;) {
       EpisodeParams<Cap>* params = params_in_->try_peek();
       if (params == nullptr) {
         ++counters_.learner_late_ticks;
+        warm_next_episode();
         return false;
       }
-      if (!params_match(*params)) {
+      if (!params->planned_for(model_->size.joints, model_->size.features, model_->features.steps())) {
         ++counters_.params_rejected;
         params_in_->release();
         continue;
@@ -164,30 +176,21 @@ class Executor {
       r.aborted = false;
       r.reward_nonfinite = false;
       r.steps = 0;
-      r.theta = params->theta;
-      r.latent_z = params->latent_z;
-      r.noise_e = params->noise_e;
       r.start_q_cmd_rad = last_cmd_;
       const int steps = model_->features.steps();
       const int joints = model_->size.joints;
-      r.actions.resize(steps, joints);
       r.q_cmd_rad.resize(steps, joints);
       r.q_meas_rad.resize(steps, joints);
-      r.rewards.setZero(steps);
+      r.rewards.resize(steps);  // each step zeroes its own slot (an aborted record ends zeroed)
       r.terminal_reward = Scalar(0);
       r.position_clamps = r.velocity_clamps = r.nonfinite_actions = 0;
       episode_id_ = params->episode_id;
-      params_in_->release();
+      params_ = params;  // held until the rollout is published
       ++counters_.episodes_started;
       step_ = 0;
       phase_ = Phase::kRunning;
       return true;
     }
-  }
-
-  bool params_match(const EpisodeParams<Cap>& p) const noexcept {
-    return p.size.joints == model_->size.joints && p.size.features == model_->size.features &&
-           ok(p.validate());
   }
 
   template <class Task>
@@ -200,50 +203,63 @@ class Executor {
       r.steps = steps;
       r.completed = true;
       rollouts_out_->publish();
+      release_params();
       record_ = nullptr;
       ++counters_.episodes_completed;
       phase_ = Phase::kReturning;
       return TickStatus::kEpisodeDone;
     }
-    // Θ is read from the record being written: one copy of it per episode, not two.
-    action_.noalias() = r.theta * model_->features.row(step_).transpose();
-    // One fused pass over the joints (a tick touches each joint's data once): target = a_t or
-    // q_{t-1} + a_t; a non-finite target holds the joint; the rate limit around the previous
-    // command, then the position limits, each counted; the record's rows are written as we go.
-    const bool increments = model_->action_mode == ActionMode::kIncrement;
-    const Scalar* action = action_.data();
+    // One fused, branch-free pass over the joints (a tick touches each joint's data once):
+    // target = a_t or q_{t-1} + a_t; a non-finite target holds the joint; the rate limit around
+    // the previous command, then the position limits, each counted; the record's two rows (the
+    // command and the measurement: the raw action is the plan's, which the learner kept).
+    // Selects and min/max instead of branches: the compiler emits conditional moves (or SIMD
+    // blends), so the cost does not depend on which joints clamp.
+    const Scalar increment = model_->action_mode == ActionMode::kIncrement ? Scalar(1) : Scalar(0);
+    const Scalar* action = params_->actions.row(step_).data();
     const Scalar* max_step = max_step_.data();
     const Scalar* pos_min = model_->position_min_rad.data();
     const Scalar* pos_max = model_->position_max_rad.data();
     const Scalar* meas = q_meas_rad.data();
     Scalar* last = last_cmd_.data();
-    Scalar* action_row = r.actions.row(step_).data();
     Scalar* cmd_row = r.q_cmd_rad.row(step_).data();
     Scalar* meas_row = r.q_meas_rad.row(step_).data();
-    std::uint32_t rate_clamped = 0, position_clamped = 0, nonfinite = 0;
-    for (int j = 0; j < model_->size.joints; ++j) {
-      Scalar target = increments ? last[j] + action[j] : action[j];
-      if (!std::isfinite(static_cast<double>(target))) {
-        target = last[j];
-        ++nonfinite;
-      }
-      const Scalar lower = last[j] - max_step[j];
-      const Scalar upper = last[j] + max_step[j];
-      rate_clamped += static_cast<std::uint32_t>((target > upper) + (target < lower));
-      target = target < lower ? lower : (target > upper ? upper : target);
-      position_clamped += static_cast<std::uint32_t>((target > pos_max[j]) + (target < pos_min[j]));
-      target = target < pos_min[j] ? pos_min[j] : (target > pos_max[j] ? pos_max[j] : target);
-      last[j] = target;
-      action_row[j] = action[j];
-      cmd_row[j] = target;
+    const int joints = model_->size.joints;
+    // The joints are independent and the arrays do not overlap: vectorise (-fopenmp-simd, which
+    // lsps::rt carries in its usage requirements; the pass is correct without it, only slower).
+    // Each joint's interventions go to a flag word (a reduction inside the vector loop costs more
+    // than the loop); the flags are summed after it.
+    std::uint32_t* flags = flags_;
+#if defined(_OPENMP) || defined(LSPS_RT_OPENMP_SIMD)
+#pragma omp simd
+#endif
+    for (int j = 0; j < joints; ++j) {
+      const Scalar previous = last[j];
+      Scalar target = increment * previous + action[j];
+      // x − x is 0 exactly when x is finite (this code is never built with -ffast-math).
+      const bool finite = (target - target) == Scalar(0);
+      target = finite ? target : previous;
+      const Scalar lower = previous - max_step[j];
+      const Scalar upper = previous + max_step[j];
+      const Scalar rate_limited = std::min(std::max(target, lower), upper);
+      const Scalar limited = std::min(std::max(rate_limited, pos_min[j]), pos_max[j]);
+      flags[j] = static_cast<std::uint32_t>(!finite) | (static_cast<std::uint32_t>(rate_limited != target) << 8) |
+                 (static_cast<std::uint32_t>(limited != rate_limited) << 16);
+      last[j] = limited;
+      cmd_row[j] = limited;
       meas_row[j] = meas[j];
     }
+    std::uint32_t packed = 0;  // three 8-bit counts (fewer than 256 joints each)
+    for (int j = 0; j < joints; ++j) packed += flags[j];
+    const std::uint32_t nonfinite = packed & 0xffu, rate_clamped = (packed >> 8) & 0xffu,
+                        position_clamped = (packed >> 16) & 0xffu;
     r.velocity_clamps += rate_clamped;
     counters_.velocity_clamps += rate_clamped;
     r.position_clamps += position_clamped;
     counters_.position_clamps += position_clamped;
     r.nonfinite_actions += nonfinite;
     counters_.nonfinite_actions += nonfinite;
+    r.rewards(step_) = Scalar(0);  // observed at the next tick (or never, if the episode aborts)
     r.steps = ++step_;
     return TickStatus::kRunning;
   }
@@ -259,8 +275,14 @@ class Executor {
   void abort_episode() noexcept {
     record_->aborted = true;
     rollouts_out_->publish();
+    release_params();
     record_ = nullptr;
     ++counters_.episodes_aborted;
+  }
+
+  void release_params() noexcept {
+    params_in_->release();
+    params_ = nullptr;
   }
 
   TickStatus return_to_start() noexcept {
@@ -288,14 +310,47 @@ class Executor {
       }
     }
     phase_ = Phase::kHolding;
+    warm_next_episode();
     return TickStatus::kReturning;
+  }
+
+  // A tick that holds (before every episode) asks for the cache lines the next episode's first tick
+  // touches: the rollout slot's header, its rows 0 and the sizes stored after each table, the
+  // parameter slot's header and plan row 0. They were last written by the learner (other core) or
+  // many episodes ago; without this the first tick of an episode waited for them (about 2.5x a
+  // median tick). A hint only: nothing is claimed or read.
+  void warm_next_episode() const noexcept {
+#if defined(__GNUC__)
+    if (const RolloutRecord<Cap>* r = rollouts_out_->try_claim()) {
+      const char* lines[] = {reinterpret_cast<const char*>(r),
+                             reinterpret_cast<const char*>(r->start_q_cmd_rad.data()),
+                             reinterpret_cast<const char*>(r->q_cmd_rad.data()),
+                             reinterpret_cast<const char*>(r->q_meas_rad.data()),
+                             reinterpret_cast<const char*>(&r->q_cmd_rad) + sizeof(r->q_cmd_rad) - 16,
+                             reinterpret_cast<const char*>(&r->q_meas_rad) + sizeof(r->q_meas_rad) - 16,
+                             reinterpret_cast<const char*>(&r->rewards) + sizeof(r->rewards) - 16,
+                             reinterpret_cast<const char*>(r->rewards.data())};
+      for (const char* p : lines) __builtin_prefetch(p, 1);
+    }
+    if (const EpisodeParams<Cap>* p = params_in_->try_peek()) {
+      __builtin_prefetch(p, 0);
+      __builtin_prefetch(reinterpret_cast<const char*>(&p->actions) + sizeof(p->actions) - 16, 0);
+      __builtin_prefetch(p->actions.data(), 0);
+      __builtin_prefetch(p->actions.data() + 8, 0);
+      __builtin_prefetch(p->actions.data() + 16, 0);
+      __builtin_prefetch(p->actions.data() + 24, 0);
+    }
+#endif
   }
 
   const ExecutorModel<Cap>* model_ = nullptr;
   ParamsChannel* params_in_ = nullptr;
   RolloutChannel* rollouts_out_ = nullptr;
   RolloutRecord<Cap>* record_ = nullptr;  // the claimed slot of the running episode
-  JointVector action_;
+  const EpisodeParams<Cap>* params_ = nullptr;  // the peeked slot of the running episode
+  // Per joint, this tick's interventions as three 8-bit fields (non-finite, rate, position).
+  static_assert(Cap::kMaxJoints < 256, "Executor: the per-tick clamp counts are packed 8-bit fields");
+  std::uint32_t flags_[Cap::kMaxJoints] = {};
   JointVector max_step_;
   JointVector last_cmd_;
   Phase phase_ = Phase::kHolding;

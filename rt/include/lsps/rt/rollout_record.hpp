@@ -1,6 +1,9 @@
-// One finished (or aborted) episode, as the RT thread publishes it to the learner: the noise it was
-// drawn with (Z, E) and Θ, the raw actions a_t = Θ φ_t, the commanded and measured joint positions,
-// and the rewards. Written in place in an SpscQueue slot by the executor; fixed capacity.
+// One finished (or aborted) episode, as the RT thread publishes it to the learner: what happened —
+// the commanded and measured joint positions, the rewards, the flags and counts. Not what was asked
+// (Θ, Z, E and the planned raw actions a_t = Θ φ_t): the learner sent those and keeps them, and
+// joins them to the record by episode_id (learner/rt_bridge.hpp), so that starting an episode
+// copies nothing and a tick writes two rows, not three.
+// Written in place in an SpscQueue slot by the executor; fixed capacity.
 #pragma once
 
 #include <cstdint>
@@ -21,11 +24,7 @@ struct RolloutRecord {
   bool reward_nonfinite = false;  // the task returned NaN/Inf: the learner must reject it
   int steps = 0;                  // steps recorded (T when completed)
 
-  typename Cap::JointByFeature theta;
-  typename Cap::FeatureByLatent latent_z;
-  typename Cap::JointByFeature noise_e;
   typename Cap::JointVector start_q_cmd_rad;  // the posture the episode started from
-  typename Cap::StepByJoint actions;          // a_t = Θ φ_t before mode and limits, T × D
   typename Cap::StepByJoint q_cmd_rad;        // commanded positions after limits, T × D
   typename Cap::StepByJoint q_meas_rad;       // measured positions at the tick of step t, T × D
   typename Cap::StepVector rewards;           // r_t for the action of step t (observed at t + 1)
