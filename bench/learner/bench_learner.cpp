@@ -24,12 +24,15 @@ Eigen::MatrixXd fig3_features() {
   return learner::feature_matrix(table);
 }
 
-learner::RolloutBatch make_batch(learner::Learner& l, rt::Rng& rng, int h) {
+// Θ-only rollouts (the learner forms a_t = Θ φ_t itself), or with the actions the episode ran, as a
+// run delivers them (lsps train: the plan the executor ran; lsps-experiment: the runner's Θ Φ).
+learner::RolloutBatch make_batch(learner::Learner& l, rt::Rng& rng, int h, const Eigen::MatrixXd* phi = nullptr) {
   learner::RolloutBatch b(static_cast<std::size_t>(h));
   learner::EpisodeParams ep;
   for (learner::Rollout& r : b) {
     l.propose(rng, ep);
     r.theta = ep.theta;
+    if (phi != nullptr) r.actions = r.theta * *phi;
     r.rewards = Eigen::VectorXd::NullaryExpr(kT, [&](Eigen::Index) { return rng.uniform01(); });
   }
   return b;
@@ -44,14 +47,16 @@ void BM_PeppcerUpdate(benchmark::State& state) {
       learner::random_initial_policy(Eigen::MatrixXd::Zero(kD, kP), kN, 0.01, 0.1, 1);
   learner::Peppcer l(phi, init, o);
   rt::Rng rng(2);
-  const learner::RolloutBatch b = make_batch(l, rng, kH);
+  const bool with_actions = state.range(1) != 0;
+  const learner::RolloutBatch b = make_batch(l, rng, kH, with_actions ? &phi : nullptr);
   for (auto _ : state) {
     learner::Peppcer fresh(phi, init, o);  // same starting point every time
     benchmark::DoNotOptimize(fresh.update(b));
   }
-  state.SetLabel(state.range(0) ? "diagonal" : "isotropic");
+  state.SetLabel(std::string(state.range(0) ? "diagonal" : "isotropic") +
+                 (with_actions ? ", rollouts with their actions" : ", theta-only rollouts"));
 }
-BENCHMARK(BM_PeppcerUpdate)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PeppcerUpdate)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMicrosecond);
 
 // The constructor alone, to subtract from the number above.
 void BM_PeppcerConstruct(benchmark::State& state) {

@@ -67,7 +67,9 @@ Result validate(const LatentPolicy& p) {
   return Result::success();
 }
 
-Result validate(const WeightedActions& d) {
+Result validate(const WeightedActions& d) { return validate(d, ActionValues::kCheck); }
+
+Result validate(const WeightedActions& d, ActionValues action_values) {
   const Eigen::Index p = d.features.rows(), t = d.features.cols();
   const Eigen::Index h = static_cast<Eigen::Index>(d.actions.size());
   if (h == 0) return Result::failure("empty batch: no rollouts to learn from");
@@ -84,7 +86,8 @@ Result validate(const WeightedActions& d) {
     const Eigen::MatrixXd& a = d.actions[static_cast<std::size_t>(i)];
     if (a.rows() != joints || a.cols() != t)
       return Result::failure("rollout " + std::to_string(i) + ": actions have the wrong size");
-    if (!finite(a)) return Result::failure("rollout " + std::to_string(i) + ": non-finite action");
+    if (action_values == ActionValues::kCheck && !finite(a))
+      return Result::failure("rollout " + std::to_string(i) + ": non-finite action");
   }
   if (!finite(d.weights)) return Result::failure("non-finite weight (NaN/Inf reward?)");
   if ((d.weights.array() < 0.0).any()) return Result::failure("negative weight");
@@ -93,8 +96,9 @@ Result validate(const WeightedActions& d) {
 }
 
 Result update_mean(const WeightedActions& d, const Eigen::MatrixXd& previous_mean,
-                   double ridge_relative, Eigen::MatrixXd& mean) {
-  if (Result r = validate(d); !r) return r;
+                   double ridge_relative, Eigen::MatrixXd& mean, DataCheck check) {
+  if (check == DataCheck::kValidate)
+    if (Result r = validate(d); !r) return r;
   const Eigen::Index p = d.features.rows();
   const Eigen::Index joints = d.actions.front().rows();
   if (previous_mean.rows() != joints || previous_mean.cols() != p)
@@ -144,8 +148,9 @@ PosteriorMoments posterior_moments(const LatentPolicy& policy, NoiseModel noise,
 namespace {
 
 Result projection_and_variance(const WeightedActions& d, NoiseModel noise, const LatentPolicy& current,
-                               const ArdPrior* prior, LatentPolicy& next) {
-  if (Result r = validate(d); !r) return r;
+                               const ArdPrior* prior, LatentPolicy& next, DataCheck check) {
+  if (check == DataCheck::kValidate)
+    if (Result r = validate(d); !r) return r;
   if (Result r = validate(current); !r) return r;
   const Eigen::Index joints = current.mean.rows();
   const Eigen::Index n = current.projection.cols();
@@ -244,14 +249,14 @@ Result projection_and_variance(const WeightedActions& d, NoiseModel noise, const
 }  // namespace
 
 Result update_projection_and_variance(const WeightedActions& d, NoiseModel noise,
-                                      const LatentPolicy& current, LatentPolicy& next) {
-  return projection_and_variance(d, noise, current, nullptr, next);
+                                      const LatentPolicy& current, LatentPolicy& next, DataCheck check) {
+  return projection_and_variance(d, noise, current, nullptr, next, check);
 }
 
 Result update_projection_and_variance(const WeightedActions& d, NoiseModel noise,
                                       const LatentPolicy& current, const ArdPrior& prior,
-                                      LatentPolicy& next) {
-  return projection_and_variance(d, noise, current, &prior, next);
+                                      LatentPolicy& next, DataCheck check) {
+  return projection_and_variance(d, noise, current, &prior, next, check);
 }
 
 double weighted_log_likelihood(const WeightedActions& d, const LatentPolicy& p) {

@@ -28,7 +28,9 @@ std::string Peppcer::name() const {
 Result Peppcer::step(const WeightedActions& data, const LatentPolicy& current, LatentPolicy& next) {
   Eigen::MatrixXd new_mean;
   // Eq. 19 first (exact for any W, Ψ), then the E-step and eqs. 21/23 about the chosen mean.
-  if (Result r = update_mean(data, current.mean, common_options().ridge_relative, new_mean); !r) return r;
+  // `data` is prepare_weighted_actions' output, validated there: the steps do not check it again.
+  if (Result r = update_mean(data, current.mean, common_options().ridge_relative, new_mean, DataCheck::kTrusted); !r)
+    return r;
   LatentPolicy work = current;
   if (common_options().residual_mean == ResidualMean::kUpdated) work.mean = new_mean;
   for (int i = 0; i < options_.em_iterations; ++i) {
@@ -38,11 +40,13 @@ Result Peppcer::step(const WeightedActions& data, const LatentPolicy& current, L
       // W step and eq. 23; the new α is implied by the new W. Prune against the limited variance
       // that the next episodes will explore with.
       const ArdPrior prior{ard_precisions(work.projection), options_.ard.data_scale * ard_data_count(data)};
-      if (Result r = update_projection_and_variance(data, options_.noise, work, prior, out); !r) return r;
+      if (Result r = update_projection_and_variance(data, options_.noise, work, prior, out, DataCheck::kTrusted); !r)
+        return r;
       limit_variance(out.variance);
       ard_prune(out.projection, out.variance, options_.ard.prune_precision);
     } else {
-      if (Result r = update_projection_and_variance(data, options_.noise, work, out); !r) return r;
+      if (Result r = update_projection_and_variance(data, options_.noise, work, out, DataCheck::kTrusted); !r)
+        return r;
       limit_variance(out.variance);
     }
     work = std::move(out);

@@ -44,11 +44,13 @@ std::string Power::name() const {
 Result Power::step(const WeightedActions& data, const LatentPolicy& current, LatentPolicy& next) {
   LatentPolicy work = current;
   Eigen::MatrixXd new_mean;
-  if (Result r = update_mean(data, current.mean, common_options().ridge_relative, new_mean); !r) return r;
+  if (Result r = update_mean(data, current.mean, common_options().ridge_relative, new_mean, DataCheck::kTrusted); !r)
+    return r;
   if (options_.adaptive_variance) {
     if (common_options().residual_mean == ResidualMean::kUpdated) work.mean = new_mean;
     LatentPolicy out;
-    if (Result r = update_projection_and_variance(data, NoiseModel::kDiagonal, work, out); !r) return r;
+    if (Result r = update_projection_and_variance(data, NoiseModel::kDiagonal, work, out, DataCheck::kTrusted); !r)
+      return r;
     work = std::move(out);
   }
   work.mean = std::move(new_mean);

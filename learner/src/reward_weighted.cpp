@@ -90,10 +90,19 @@ Result prepare_weighted_actions(const RolloutBatch& batch, const Eigen::MatrixXd
   WeightedActions d;
   if (Result r = compute_weights(used, weighting, d.weights); !r) return r;
   d.features = features;
+  // Every rollout's actions are checked once: a batch's own ones above, the elite memory's when
+  // they were a batch's, and a Θ φ product here (a finite Θ can still overflow).
   d.actions.reserve(used.size());
-  for (const Rollout* r : used)
-    d.actions.push_back(r->actions.size() != 0 ? r->actions : Eigen::MatrixXd(r->theta * features));
-  if (Result r = validate(d); !r) return r;
+  for (const Rollout* r : used) {
+    if (r->actions.size() != 0) {
+      d.actions.push_back(r->actions);
+    } else {
+      d.actions.emplace_back(r->theta * features);
+      if (!d.actions.back().allFinite())
+        return Result::failure("episode " + std::to_string(r->episode_id) + ": theta phi is not finite");
+    }
+  }
+  if (Result r = validate(d, ActionValues::kChecked); !r) return r;
   data = std::move(d);
   return Result::success();
 }

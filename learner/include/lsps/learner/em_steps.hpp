@@ -49,12 +49,21 @@ struct WeightedActions {
 
 // Sizes agree, everything finite, q ≥ 0 with Σ q > 0, every φ_t non-zero.
 Result validate(const WeightedActions& data);
+// The same, with the pass over the actions' values left out (kChecked) for a caller that checked
+// each action matrix as it built the data (their sizes are still checked).
+enum class ActionValues { kCheck, kChecked };
+Result validate(const WeightedActions& data, ActionValues action_values);
+
+// Whether a step checks its data first. kTrusted: the caller had validate(data) succeed on this
+// very data and has not changed it since (a learner's update validates once, then runs its EM
+// steps on it; the check is a pass over every action, a fifth of an update at the paper's size).
+enum class DataCheck { kValidate, kTrusted };
 
 // Eq. 19: M = [Σ q a φᵀ / φᵀφ] [Σ q φ φᵀ / φᵀφ]⁻¹. When Σ q φφᵀ/φᵀφ is ill-conditioned (weight on
 // few steps, features that never fire) a ridge λ pulls the solution toward `previous_mean`:
 // M = (A + λ M_prev)(B + λ I)⁻¹, λ = max(ridge_relative · tr(B)/P, λ_max(B)·1e-10 − λ_min(B)).
 Result update_mean(const WeightedActions& data, const Eigen::MatrixXd& previous_mean,
-                   double ridge_relative, Eigen::MatrixXd& mean);
+                   double ridge_relative, Eigen::MatrixXd& mean, DataCheck check = DataCheck::kValidate);
 
 // Posterior moments of y = Zᵀφ given one action (eqs. 15–17 or the factor-analysis form).
 struct PosteriorMoments {
@@ -68,7 +77,8 @@ PosteriorMoments posterior_moments(const LatentPolicy& policy, NoiseModel noise,
 // variance (eq. 23; per joint for kDiagonal). `next` gets current.mean, the new W and the new Ψ
 // (unclamped: variance limits are the caller's policy). Fails on a singular system.
 Result update_projection_and_variance(const WeightedActions& data, NoiseModel noise,
-                                      const LatentPolicy& current, LatentPolicy& next);
+                                      const LatentPolicy& current, LatentPolicy& next,
+                                      DataCheck check = DataCheck::kValidate);
 
 // The ARD prior on the columns of W (Bishop's Bayesian PCA) at fixed precisions, for the W step:
 // p(W | α) = Π_k N(w_k; 0, α_k⁻¹ I_D), and the weights read as `data_count` samples (the data term
@@ -83,7 +93,7 @@ struct ArdPrior {
 // The variance step is eq. 23 at the new W, unchanged.
 Result update_projection_and_variance(const WeightedActions& data, NoiseModel noise,
                                       const LatentPolicy& current, const ArdPrior& prior,
-                                      LatentPolicy& next);
+                                      LatentPolicy& next, DataCheck check = DataCheck::kValidate);
 
 // Σ_{h,t} q log N(a_{h,t}; M φ_t, φ_tᵀφ_t (W Wᵀ + Ψ)): the weighted marginal log-likelihood
 // (left side of eq. 7) that every update must not decrease.

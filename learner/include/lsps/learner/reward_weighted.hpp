@@ -55,7 +55,8 @@ class RewardWeightedLearner : public Learner {
   const RewardWeightedOptions& common_options() const { return options_; }
 
  protected:
-  // The algorithm's M-steps from the prepared data; writes the candidate policy (unclamped).
+  // The algorithm's M-steps from the prepared data (validated by prepare_weighted_actions, so the
+  // steps may take it as DataCheck::kTrusted); writes the candidate policy (unclamped).
   virtual Result step(const WeightedActions& data, const LatentPolicy& current, LatentPolicy& next) = 0;
   void limit_variance(Eigen::VectorXd& v) const;
 
