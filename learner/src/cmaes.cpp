@@ -11,6 +11,8 @@
 #if LSPS_HAVE_LAPACKE
 #include <dlfcn.h>
 #include <lapacke.h>
+
+#include <mutex>
 #endif
 
 namespace lsps::learner {
@@ -37,6 +39,16 @@ void use_one_blas_thread() {
     return true;
   }();
   (void)done;
+}
+
+// One LAPACK call at a time in the process. Debian's serial OpenBLAS (the liblapack alternative we
+// install) keeps shared work buffers and is not safe for concurrent calls: two seeds of
+// lsps-experiment decomposing at once on two threads gave results that changed from run to run
+// (tests/learner/test_cmaes.cpp, ConcurrentRunsOnTwoThreadsGiveWhatEachGivesAlone). Learner side
+// only: a lock is fine here.
+std::mutex& lapack_mutex() {
+  static std::mutex m;
+  return m;
 }
 #endif
 
@@ -199,8 +211,12 @@ void Cmaes::decompose() {
     const auto n = static_cast<lapack_int>(c_.rows());
     Eigen::MatrixXd vectors = c_;  // dsyevd overwrites it with the eigenvectors (column-major)
     Eigen::VectorXd values(c_.rows());
-    if (LAPACKE_dsyevd(LAPACK_COL_MAJOR, 'V', 'L', n, vectors.data(), n, values.data()) == 0 && vectors.allFinite() &&
-        values.allFinite()) {
+    lapack_int info = 0;
+    {
+      const std::lock_guard<std::mutex> one_at_a_time(lapack_mutex());
+      info = LAPACKE_dsyevd(LAPACK_COL_MAJOR, 'V', 'L', n, vectors.data(), n, values.data());
+    }
+    if (info == 0 && vectors.allFinite() && values.allFinite()) {
       b_ = std::move(vectors);
       d_ = values.cwiseMax(1e-300).cwiseSqrt();
     }

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <string>
 #include <functional>
+#include <thread>
 #include <vector>
 
 #include "functions.hpp"
@@ -216,7 +217,7 @@ TEST(Cmaes, LapackAndEigenSolversAgree) {
   rt::Rng rng(3);
   for (int g = 0; g < 80; ++g) {
     const Eigen::MatrixXd x = a.ask(rng);
-    Eigen::VectorXd f(x.cols());
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(x.cols());  // summed into below (was uninitialised)
     for (Eigen::Index k = 0; k < x.cols(); ++k)  // an ellipsoid: C must become anisotropic
       for (int i = 0; i < n; ++i) f(k) += std::pow(10.0, 3.0 * i / (n - 1)) * x(i, k) * x(i, k);
     ASSERT_TRUE(a.tell(x, f).ok);
@@ -243,6 +244,52 @@ TEST(Cmaes, LapackSolverRefusedWhereNotBuilt) {
     EXPECT_NO_THROW(Cmaes(Eigen::VectorXd::Ones(3), o));
   } else {
     EXPECT_THROW(Cmaes(Eigen::VectorXd::Ones(3), o), std::invalid_argument);
+  }
+}
+
+}  // namespace
+}  // namespace lsps::learner
+
+namespace lsps::learner {
+namespace {
+
+// One CMA-ES run on a rotated ellipsoid, as lsps-experiment runs one seed; its final mean.
+Eigen::VectorXd run_ellipsoid(Eigensolver solver, int n, int generations) {
+  CmaesOptions o;
+  o.sigma0 = 0.5;
+  o.lambda = 16;
+  o.eigensolver = solver;
+  Cmaes es(Eigen::VectorXd::Constant(n, 1.0), o);
+  rt::Rng rng(7);
+  for (int g = 0; g < generations; ++g) {
+    const Eigen::MatrixXd x = es.ask(rng);
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(x.cols());
+    for (Eigen::Index k = 0; k < x.cols(); ++k)
+      for (int i = 0; i < n; ++i) {
+        const double y = x(i, k) + 0.5 * x((i + 1) % n, k);
+        f(k) += std::pow(10.0, 3.0 * i / (n - 1)) * y * y;
+      }
+    if (!es.tell(x, f).ok) break;
+  }
+  return es.mean();
+}
+
+// lsps-experiment runs one seed per thread. Two CMA-ES decomposing at the same time on two threads
+// must each give what it gives alone: Debian's serial OpenBLAS keeps shared work buffers, and
+// concurrent dsyevd calls made runs irreproducible (Fig. 3's CMA-ES rows changed from run to run)
+// until the calls were serialised.
+TEST(Cmaes, ConcurrentRunsOnTwoThreadsGiveWhatEachGivesAlone) {
+  if (!lapack_eigensolver_available()) GTEST_SKIP() << "this build has no LAPACKE (a cross build)";
+  const int n = 150, generations = 60;
+  const Eigen::VectorXd alone = run_ellipsoid(Eigensolver::kLapack, n, generations);
+  for (int round = 0; round < 3; ++round) {
+    Eigen::VectorXd a, b;
+    std::thread ta([&] { a = run_ellipsoid(Eigensolver::kLapack, n, generations); });
+    std::thread tb([&] { b = run_ellipsoid(Eigensolver::kLapack, n, generations); });
+    ta.join();
+    tb.join();
+    EXPECT_TRUE(a == alone) << "round " << round << ": |a - alone| = " << (a - alone).norm();
+    EXPECT_TRUE(b == alone) << "round " << round << ": |b - alone| = " << (b - alone).norm();
   }
 }
 
