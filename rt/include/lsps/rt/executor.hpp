@@ -317,8 +317,8 @@ class Executor {
   // A tick that holds (before every episode) asks for the cache lines the next episode's first tick
   // touches: the rollout slot's header, its rows 0 and the sizes stored after each table, the
   // parameter slot's header and plan row 0. They were last written by the learner (other core) or
-  // many episodes ago; without this the first tick of an episode waited for them (about 2.5x a
-  // median tick). A hint only: nothing is claimed or read.
+  // many episodes ago; without this the first tick of an episode waited for them (2.0–2.2× a
+  // median tick; with it 1.2–1.3×, bench/rt BM_TickProfile). A hint only: nothing is claimed or read.
   void warm_next_episode() const noexcept {
 #if defined(__GNUC__)
     if (const RolloutRecord<Cap>* r = rollouts_out_->try_claim()) {
