@@ -15,10 +15,10 @@ using namespace lsps;
 
 constexpr int kH = 30, kT = 50, kD = 20, kP = 19, kN = 5;
 
-Eigen::MatrixXd fig3_features() {
+Eigen::MatrixXd fig3_features(int steps = kT) {
   rt::FeatureSettings fs;
   fs.features = kP;
-  fs.steps = kT;
+  fs.steps = steps;
   rt::FeatureTable<learner::Cap> table;
   table.init(fs);
   return learner::feature_matrix(table);
@@ -57,6 +57,46 @@ void BM_PeppcerUpdate(benchmark::State& state) {
                  (with_actions ? ", rollouts with their actions" : ", theta-only rollouts"));
 }
 BENCHMARK(BM_PeppcerUpdate)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMicrosecond);
+
+// How the update's cost grows: one of H, T, D, n changed from the Fig. 3 size (30, 50, 20, 5) at a
+// time, diagonal noise, rollouts with their actions (Args: H, T, D, n).
+void BM_PeppcerUpdateScaling(benchmark::State& state) {
+  const int h = static_cast<int>(state.range(0)), t = static_cast<int>(state.range(1));
+  const int d = static_cast<int>(state.range(2)), n = static_cast<int>(state.range(3));
+  const Eigen::MatrixXd phi = fig3_features(t);
+  learner::PeppcerOptions o;
+  o.noise = learner::NoiseModel::kDiagonal;
+  o.common.weighting.transform = learner::RewardTransform::kExponential;
+  o.common.rollouts_per_update = h;
+  const learner::LatentPolicy init =
+      learner::random_initial_policy(Eigen::MatrixXd::Zero(d, kP), n, 0.01, 0.1, 1);
+  learner::Peppcer l(phi, init, o);
+  rt::Rng rng(2);
+  learner::RolloutBatch b(static_cast<std::size_t>(h));
+  learner::EpisodeParams ep;
+  for (learner::Rollout& r : b) {
+    l.propose(rng, ep);
+    r.theta = ep.theta;
+    r.actions = r.theta * phi;
+    r.rewards = Eigen::VectorXd::NullaryExpr(t, [&](Eigen::Index) { return rng.uniform01(); });
+  }
+  for (auto _ : state) {
+    learner::Peppcer fresh(phi, init, o);
+    benchmark::DoNotOptimize(fresh.update(b));
+  }
+}
+BENCHMARK(BM_PeppcerUpdateScaling)
+    ->ArgNames({"H", "T", "D", "n"})
+    ->Args({30, 50, 20, 5})
+    ->Args({15, 50, 20, 5})
+    ->Args({60, 50, 20, 5})
+    ->Args({30, 25, 20, 5})
+    ->Args({30, 100, 20, 5})
+    ->Args({30, 50, 10, 5})
+    ->Args({30, 50, 30, 5})  // D up to the RT capacity (32 joints)
+    ->Args({30, 50, 20, 2})
+    ->Args({30, 50, 20, 10})
+    ->Unit(benchmark::kMicrosecond);
 
 // The constructor alone, to subtract from the number above.
 void BM_PeppcerConstruct(benchmark::State& state) {
