@@ -56,7 +56,7 @@ struct Run::State {
   std::unique_ptr<hal::MetricsChannel> metrics;
   std::unique_ptr<hal::RunExecutor> exec;
   std::deque<hal::EpisodeMetrics> pending_metrics;
-  learner::EpisodesInFlight in_flight;  // Θ, Z, E of the episodes sent and not yet back
+  learner::EpisodesInFlight in_flight;  // Θ, Z, E and the plan of the episodes sent and not yet back
   RunSummary summary;
   double t0 = 0.0;
   double prior_wall_s = 0.0;

@@ -2,8 +2,9 @@
 // dynamic Eigen out. The RT side never sees these types.
 //
 // The RT side publishes only what happened (rt::RolloutRecord); what was asked — Θ, the noise
-// Z, E it was drawn with, and the planned actions — stays here from the moment it is sent (EpisodesInFlight::sent) until its
-// record comes back (take), and to_rollout joins the two by episode id.
+// Z, E it was drawn with, and the planned actions — stays here from the moment it is sent
+// (EpisodesInFlight::sent) until its record comes back (take), and to_rollout joins the two by
+// episode id.
 #pragma once
 
 #include <Eigen/Core>
@@ -62,7 +63,6 @@ class EpisodesInFlight {
     return s;
   }
   std::size_t size() const { return sent_.size(); }
-  void clear() { sent_.clear(); }
 
  private:
   std::deque<SentEpisode> sent_;
