@@ -3,6 +3,8 @@
 // Figures are reported, never asserted.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cmath>
 #include <ctime>
 
 #include "lsps/rt/rng.hpp"
@@ -60,6 +62,38 @@ void BM_NaoHoldRealTimeFactor(benchmark::State& state) {
   state.counters["rtf_cpu"] = static_cast<double>(periods) * plant.config().control_period_s / cpu;
 }
 BENCHMARK(BM_NaoHoldRealTimeFactor)->Unit(benchmark::kMicrosecond)->Iterations(1000);
+
+// The accuracy the speed is bought with: the physics validation tests' figures
+// (tests/sim/nao_physics_test.cpp), reported for the step in use (arg: control period / step).
+// drift_um, slip_um: StandInit held 10 s (torso height, sole position); lift_mm: the reference
+// one-leg motion's lowest right-sole corner; head_m: its lowest head height.
+void BM_NaoValidationFigures(benchmark::State& state) {
+  NaoPlantConfig config;
+  config.step_s = config.control_period_s / static_cast<double>(state.range(0));
+  for (auto _ : state) {
+    NaoPlant plant(config);
+    const NaoSensors& s = plant.sensors();
+    const double z0 = s.torso_position_m[2];
+    const auto left0 = s.left_sole_m, right0 = s.right_sole_m;
+    const lsps::hal::JointCommand hold = plant.hold_command(kStandInit);
+    double drift = 0.0, slip = 0.0;
+    for (int k = 0; k < 1000; ++k) {
+      plant.step(hold);
+      drift = std::max(drift, std::abs(s.torso_position_m[2] - z0));
+      slip = std::max({slip, std::hypot(s.left_sole_m[0] - left0[0], s.left_sole_m[1] - left0[1]),
+                       std::hypot(s.right_sole_m[0] - right0[0], s.right_sole_m[1] - right0[1])});
+    }
+    OneLegStandRunner runner(OneLegStandSettings{}, config);
+    const int steps = runner.settings().steps;
+    const OneLegStandResult r =
+        runner.run_targets(steps, [&](int t) { return reference_one_leg_targets(t, steps); });
+    state.counters["drift_um"] = drift * 1e6;
+    state.counters["slip_um"] = slip * 1e6;
+    state.counters["lift_mm"] = r.right_foot_min_m * 1e3;
+    state.counters["head_m"] = r.min_head_height_m;
+  }
+}
+BENCHMARK(BM_NaoValidationFigures)->Arg(5)->Arg(10)->Unit(benchmark::kSecond)->Iterations(1);
 
 void BM_NaoReset(benchmark::State& state) {
   NaoPlant plant;

@@ -2,6 +2,8 @@
 if(TARGET lsps_sim_nao)
   lsps_add_gtest(lsps_sim_nao_model_test SOURCES nao_model_test.cpp LIBS lsps::sim LABELS sim TIMEOUT 120)
   lsps_add_gtest(lsps_sim_nao_physics_test SOURCES nao_physics_test.cpp LIBS lsps::sim LABELS sim TIMEOUT 240)
+  lsps_add_gtest(lsps_sim_nao_stepper_test SOURCES nao_stepper_test.cpp LIBS lsps::sim LABELS sim TIMEOUT 120)
+  lsps_sim_nao_internal(lsps_sim_nao_stepper_test)
   lsps_add_gtest(lsps_sim_nao_constants_test SOURCES nao_constants_test.cpp LIBS lsps::sim LABELS sim TIMEOUT 120)
   lsps_add_gtest(lsps_sim_one_leg_stand_test SOURCES one_leg_stand_test.cpp LIBS lsps::sim LABELS sim tsan TIMEOUT 240)
   if(TARGET lsps_run)

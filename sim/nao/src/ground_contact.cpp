@@ -22,13 +22,50 @@ void GroundContactForce::set_path(std::size_t sphere, int free_u0,
   paths_[sphere] = Path{free_u0, free_body, std::move(pins)};
 }
 
+namespace {
+
+// The body poses one call reads, each looked up in the State once. A Simbody query
+// (getMobilizedBody, getBodyTransform, ...) costs about 0.1 µs here (Debian's Simbody keeps its
+// asserts, so every query does a dynamic_cast); a touching sole sphere needs about a dozen of
+// them, and eight spheres touch when the robot stands. The transforms are Simbody's own cached
+// values, so what is computed from them is bit for bit what the direct queries gave.
+class BodyPoses {
+ public:
+  BodyPoses(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::State& state)
+      : matter_(matter), state_(state) {}
+  const SimTK::Transform& operator()(SimTK::MobilizedBodyIndex b) {
+    const int i = static_cast<int>(b);
+    if (i >= kMaxBodies) return matter_.getMobilizedBody(b).getBodyTransform(state_);
+    if (pose_[i] == nullptr) pose_[i] = &matter_.getMobilizedBody(b).getBodyTransform(state_);
+    return *pose_[i];
+  }
+  // The velocity of a station of body b, in ground (what findStationVelocityInGround computes).
+  Vec3 station_velocity(SimTK::MobilizedBodyIndex b, const Vec3& station_in_body) {
+    const int i = static_cast<int>(b);
+    if (i >= kMaxBodies) return matter_.getMobilizedBody(b).findStationVelocityInGround(state_, station_in_body);
+    if (velocity_[i] == nullptr) velocity_[i] = &matter_.getMobilizedBody(b).getBodyVelocity(state_);
+    const SimTK::SpatialVec& V_GB = *velocity_[i];
+    return V_GB[1] + V_GB[0] % ((*this)(b).R() * station_in_body);
+  }
+
+ private:
+  static constexpr int kMaxBodies = 64;
+  const SimTK::SimbodyMatterSubsystem& matter_;
+  const SimTK::State& state_;
+  const SimTK::Transform* pose_[kMaxBodies] = {};
+  const SimTK::SpatialVec* velocity_[kMaxBodies] = {};
+};
+
+}  // namespace
+
 void GroundContactForce::add_implicit_terms(const SimTK::State& state, ImplicitMatrix& D,
                                             ImplicitMatrix& K) const {
   constexpr int kMaxPath = 16;
+  BodyPoses pose(matter_, state);
   for (std::size_t i = 0; i < spheres_.size(); ++i) {
     const ContactSphere& s = spheres_[i];
-    const SimTK::MobilizedBody& body = matter_.getMobilizedBody(s.body);
-    const Vec3 center = body.findStationLocationInGround(state, s.center_in_body);
+    const SimTK::Transform& X_GB = pose(s.body);
+    const Vec3 center = X_GB * s.center_in_body;
     const double depth_m = s.radius_m - center[2];
     if (depth_m <= 0.0) continue;
     const Path& path = paths_[i];
@@ -40,7 +77,7 @@ void GroundContactForce::add_implicit_terms(const SimTK::State& state, ImplicitM
     int index[kMaxPath];
     Vec3 column[kMaxPath];
     int m = 0;
-    const Vec3 torso_origin = matter_.getMobilizedBody(path.free_body).getBodyOriginLocation(state);
+    const Vec3 torso_origin = pose(path.free_body).p();
     for (int k = 0; k < 3; ++k) {
       Vec3 e(0.0);
       e[k] = 1.0;
@@ -55,10 +92,10 @@ void GroundContactForce::add_implicit_terms(const SimTK::State& state, ImplicitM
     }
     for (const PinOnPath& pin : path.pins) {
       if (m >= kMaxPath) break;
-      const SimTK::MobilizedBody& pb = matter_.getMobilizedBody(pin.body);
-      const Vec3 axis = pb.getBodyRotation(state) * pin.axis_in_body;
+      const SimTK::Transform& X_GP = pose(pin.body);
+      const Vec3 axis = X_GP.R() * pin.axis_in_body;
       index[m] = pin.u;
-      column[m++] = axis % (p - pb.getBodyOriginLocation(state));
+      column[m++] = axis % (p - X_GP.p());
     }
 
     const double k_hertz = (4.0 / 3.0) * params_.plane_modulus_Pa * std::sqrt(s.radius_m);
@@ -68,8 +105,8 @@ void GroundContactForce::add_implicit_terms(const SimTK::State& state, ImplicitM
     double k_t = 0.0, c_t = 0.0;
     {
       // Tangential terms only while the bristle sticks (a sliding force is capped: no stiffness).
-      const Vec3 station = bottom_station(state, s);
-      const Vec3 v = body.findStationVelocityInGround(state, station);
+      const Vec3 station = s.center_in_body + (~X_GB.R()) * Vec3(0.0, 0.0, -s.radius_m);
+      const Vec3 v = pose.station_velocity(s.body, station);
       const Anchor& a = anchors_[i];
       double fx = -params_.tangential_damping_N_s_per_m * v[0];
       double fy = -params_.tangential_damping_N_s_per_m * v[1];
@@ -99,20 +136,14 @@ void GroundContactForce::clear_anchors() {
   for (auto& a : anchors_) a = Anchor{};
 }
 
-Vec3 GroundContactForce::bottom_station(const SimTK::State& state, const ContactSphere& s) const {
-  const SimTK::MobilizedBody& body = matter_.getMobilizedBody(s.body);
-  const SimTK::Rotation& R_GB = body.getBodyRotation(state);
-  // The ground normal is +z; the lowest point of the sphere is r below its centre, in ground.
-  return s.center_in_body + (~R_GB) * Vec3(0.0, 0.0, -s.radius_m);
-}
-
 void GroundContactForce::evaluate(const SimTK::State& state,
                                   std::vector<ContactPointForce>& out) const {
   out.resize(spheres_.size());
+  BodyPoses pose(matter_, state);
   for (std::size_t i = 0; i < spheres_.size(); ++i) {
     const ContactSphere& s = spheres_[i];
-    const SimTK::MobilizedBody& body = matter_.getMobilizedBody(s.body);
-    const Vec3 center = body.findStationLocationInGround(state, s.center_in_body);
+    const SimTK::Transform& X_GB = pose(s.body);
+    const Vec3 center = X_GB * s.center_in_body;
     const double depth_m = s.radius_m - center[2];
     ContactPointForce& f = out[i];
     f.point_in_ground = center - Vec3(0.0, 0.0, s.radius_m);
@@ -121,8 +152,8 @@ void GroundContactForce::evaluate(const SimTK::State& state,
       f.touching = false;
       continue;
     }
-    const Vec3 station = bottom_station(state, s);
-    const Vec3 v = body.findStationVelocityInGround(state, station);
+    const Vec3 station = s.center_in_body + (~X_GB.R()) * Vec3(0.0, 0.0, -s.radius_m);
+    const Vec3 v = pose.station_velocity(s.body, station);
     // Hunt–Crossley on a Hertz sphere: k = 4/3 E* sqrt(r); the damping factor is clamped at zero so
     // a fast separation never pulls the body down.
     const double k = (4.0 / 3.0) * params_.plane_modulus_Pa * std::sqrt(s.radius_m);
@@ -154,21 +185,24 @@ void GroundContactForce::calcForce(const SimTK::State& state,
   // thread_local scratch: one System per thread, and calcForce is const.
   thread_local std::vector<ContactPointForce> forces;
   evaluate(state, forces);
+  BodyPoses pose(matter_, state);
   for (std::size_t i = 0; i < spheres_.size(); ++i) {
     if (!forces[i].touching) continue;
     const ContactSphere& s = spheres_[i];
-    const SimTK::MobilizedBody& body = matter_.getMobilizedBody(s.body);
-    body.applyForceToBodyPoint(state, bottom_station(state, s), forces[i].force_in_ground,
-                               body_forces);
+    // MobilizedBody::applyForceToBodyPoint at the sphere's lowest point, with the cached pose.
+    const SimTK::Rotation& R_GB = pose(s.body).R();
+    const Vec3 station = s.center_in_body + (~R_GB) * Vec3(0.0, 0.0, -s.radius_m);
+    const Vec3& f = forces[i].force_in_ground;
+    body_forces[s.body] += SimTK::SpatialVec((R_GB * station) % f, f);
   }
 }
 
 void GroundContactForce::update_anchors(const SimTK::State& state) {
   const double k_t = params_.tangential_stiffness_N_per_m;
+  BodyPoses pose(matter_, state);
   for (std::size_t i = 0; i < spheres_.size(); ++i) {
     const ContactSphere& s = spheres_[i];
-    const SimTK::MobilizedBody& body = matter_.getMobilizedBody(s.body);
-    const Vec3 center = body.findStationLocationInGround(state, s.center_in_body);
+    const Vec3 center = pose(s.body) * s.center_in_body;
     const double depth_m = s.radius_m - center[2];
     Anchor& a = anchors_[i];
     if (depth_m <= 0.0) {

@@ -85,9 +85,6 @@ class GroundContactForce : public SimTK::Force::Custom::Implementation {
   SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0.0; }
 
  private:
-  // Lowest point of the sphere, as a station on its body.
-  SimTK::Vec3 bottom_station(const SimTK::State& state, const ContactSphere& s) const;
-
   const SimTK::SimbodyMatterSubsystem& matter_;
   ContactParams params_;
   std::vector<ContactSphere> spheres_;

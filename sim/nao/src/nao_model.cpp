@@ -173,6 +173,12 @@ void NaoSystem::build() {
   servo->set_coupling(q_of(lhyp), u_of(lhyp), q_of(right_hip_yaw_pitch), u_of(right_hip_yaw_pitch),
                       kHipCouplingStiffness_Nm_per_rad, kHipCouplingDamping_Nm_s_per_rad);
   torso_q0 = q_of(torso);
+  mass_tree = mass_matrix_tree(matter, state);
+  for (MobilizedBodyIndex b(1); b < matter.getNumBodies(); ++b) {
+    const MobilizedBody& mb = matter.getMobilizedBody(b);
+    const MassProperties& mp = mb.getDefaultMassProperties();
+    body_weights.push_back(BodyWeight{&mb, mp.getMassCenter(), mp.getMass() * gravity.getDefaultGravityVector()});
+  }
 
   // Mobility chains of the contact spheres, for the implicit contact terms.
   for (std::size_t i = 0; i < contact->spheres().size(); ++i) {

@@ -39,32 +39,46 @@ NaoGains NaoGains::standard() {
 
 namespace detail {
 
-void NaoSystem::integrate_step(State& s, double h, bool refresh_mass_matrix) {
-  system.realize(s, Stage::Acceleration);
-  const int n = s.getNU();
-  udot_scratch_ = s.getUDot();
-  // Linearly implicit in the joint-space springs/dampers H = h·D + h²·K:
-  //   (M + H)·Δu = h·M·u̇ − h²·K·u   ⇔   Δu = h·u̇ − (M + H)⁻¹·(H·h·u̇ + h²·K·u).
-  // Only the correction uses M, and M changes little within a control period, so it is computed
-  // (O(n²) in Simbody, the dearest part of a step) once per period.
-  if (refresh_mass_matrix || mass_eigen_.rows() != n) {
-    matter.calcM(s, mass_matrix_);
-    mass_eigen_.resize(n, n);
-    for (int r = 0; r < n; ++r)
-      for (int c = 0; c < n; ++c) mass_eigen_(r, c) = mass_matrix_(r, c);
+void NaoSystem::calc_applied_forces(const State& s, Vector& mobility_forces,
+                                    Vector_<SpatialVec>& body_forces) const {
+  // What realize(Stage::Dynamics) sums (tests/sim/nao_stepper_test.cpp holds the two equal),
+  // without Simbody's per-force bookkeeping: a sixth of a step.
+  mobility_forces.resize(s.getNU());
+  mobility_forces = 0.0;
+  body_forces.resize(matter.getNumBodies());
+  body_forces = SpatialVec(Vec3(0.0), Vec3(0.0));
+  Vector_<Vec3> no_particles;
+  servo->calcForce(s, body_forces, no_particles, mobility_forces);
+  contact->calcForce(s, body_forces, no_particles, mobility_forces);
+  for (const BodyWeight& w : body_weights) {
+    const Vec3 com_in_ground = w.body->getBodyRotation(s) * w.com_in_body;
+    body_forces[w.body->getMobilizedBodyIndex()] += SpatialVec(com_in_ground % w.weight_N, w.weight_N);
   }
+}
+
+void NaoSystem::integrate_step(State& s, double h) {
+  // Velocity kinematics (Position was realised at the end of the last step) and applied forces.
+  system.realize(s, Stage::Velocity);
+  calc_applied_forces(s, mobility_forces_, body_forces_);
+  const int n = s.getNU();
+  // M·u̇ = f − c: inverse dynamics at u̇ = 0 gives the residual c − f in O(n), so the step needs
+  // neither Simbody's forward dynamics (its articulated-body inertias were a third of a step) nor
+  // u̇ itself: M is formed every step anyway (composite-rigid-body algorithm, 6 µs; calcM took 60).
+  matter.calcResidualForceIgnoringConstraints(s, mobility_forces_, body_forces_, zero_udot_, residual_);
+  calc_mass_matrix(matter, s, mass_tree, mass_work_, mass_eigen_);
+  // Linearly implicit in the joint-space springs/dampers and the contact, H = h·D + h²·K:
+  //   (M + H)·Δu = h·(f − c) − h²·K·u.
   damping_.setZero(n, n);
   stiffness_.setZero(n, n);
   servo->add_implicit_terms(s, damping_, stiffness_);
   contact->add_implicit_terms(s, damping_, stiffness_);
   const Eigen::Map<const Eigen::VectorXd> u_now(&s.getU()[0], n);
-  const Eigen::Map<const Eigen::VectorXd> udot(&udot_scratch_[0], n);
-  system_matrix_.noalias() = h * damping_ + (h * h) * stiffness_;  // H
-  rhs_.noalias() = system_matrix_ * (h * udot);
-  rhs_.noalias() += (h * h) * (stiffness_ * u_now);
+  const Eigen::Map<const Eigen::VectorXd> residual(&residual_[0], n);
+  rhs_.noalias() = -h * residual;
+  rhs_.noalias() -= (h * h) * (stiffness_ * u_now);
+  system_matrix_.noalias() = h * damping_ + (h * h) * stiffness_;
   system_matrix_ += mass_eigen_;
   delta_u_ = system_matrix_.llt().solve(rhs_);
-  delta_u_ = h * udot - delta_u_;
   Vector& u_new = s.updU();
   for (int i = 0; i < n; ++i) u_new[i] += delta_u_[i];
   // q̇ = N(q)·u with the new u (semi-explicit: positions see the updated velocities).
@@ -196,7 +210,7 @@ void NaoPlant::step(const hal::JointCommand& command) {
   detail::NaoSystem& s = *sys_;
   s.set_command(command);
   const int steps = static_cast<int>(std::lround(s.config.control_period_s / s.config.step_s));
-  for (int k = 0; k < steps; ++k) s.integrate_step(s.state, s.config.step_s, k == 0);
+  for (int k = 0; k < steps; ++k) s.integrate_step(s.state, s.config.step_s);
   // Hands: a massless follower at the hand motor's maximum speed.
   for (int j : {kLHand, kRHand}) {
     const double target = std::clamp(s.servo->command()[j].position_rad, s.lower_rad[j], s.upper_rad[j]);

@@ -24,8 +24,9 @@ struct NaoPlantConstants {
 // and written down here so that a controller needs no plant to know it. Other configurations move
 // it by micrometres (measured: control periods 2 to 20 ms within 0.04 um, the V6 head +0.6 um, a
 // 1 ms integrator step -1.8 um); it only scales the task's head_fraction metric. The unit test
-// builds a NaoPlant and fails if the plant and this number part, so it cannot drift silently.
-inline constexpr double kSettledStandInitHeadHeight_m = 0.44541682975277597;
+// builds a NaoPlant and fails if the plant and this number part, so it cannot drift silently
+// (the composite-rigid-body stepper of 2026-12 moved it by +0.02 um: 0.44541682975277597 before).
+inline constexpr double kSettledStandInitHeadHeight_m = 0.44541685135265907;
 
 // Limits and speed limits from the joint table in config.data_dir (V6 or V5 links do not matter:
 // the joints are the same), the gains of config.gains, the head height above. Throws
