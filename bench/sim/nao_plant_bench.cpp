@@ -63,10 +63,11 @@ void BM_NaoHoldRealTimeFactor(benchmark::State& state) {
 }
 BENCHMARK(BM_NaoHoldRealTimeFactor)->Unit(benchmark::kMicrosecond)->Iterations(1000);
 
-// The accuracy the speed is bought with: the physics validation tests' figures
-// (tests/sim/nao_physics_test.cpp), reported for the step in use (arg: control period / step).
-// drift_um, slip_um: StandInit held 10 s (torso height, sole position); lift_mm: the reference
-// one-leg motion's lowest right-sole corner; head_m: its lowest head height.
+// The accuracy the speed is bought with, for a step of control period / arg: the physics validation
+// tests' figures (tests/sim/nao_physics_test.cpp) — drift_um, slip_um: StandInit held 10 s (torso
+// height, sole position); lift_mm: the reference one-leg motion's lowest right-sole corner; head_m:
+// its lowest head height — and 12 episodes of random Θ (σ 0.004 and 0.0015 rad per step, some
+// marginal): falls, and return_sum of those that stand.
 void BM_NaoValidationFigures(benchmark::State& state) {
   NaoPlantConfig config;
   config.step_s = config.control_period_s / static_cast<double>(state.range(0));
@@ -87,13 +88,23 @@ void BM_NaoValidationFigures(benchmark::State& state) {
     const int steps = runner.settings().steps;
     const OneLegStandResult r =
         runner.run_targets(steps, [&](int t) { return reference_one_leg_targets(t, steps); });
+    lsps::rt::Rng rng(7);
+    int falls = 0;
+    double return_sum = 0.0;
+    for (int e = 0; e < 12; ++e) {
+      const OneLegStandResult episode = runner.run(random_theta(rng, runner.settings().features, e % 3 == 0 ? 0.004 : 0.0015));
+      falls += episode.fallen ? 1 : 0;
+      if (!episode.fallen) return_sum += episode.reward;
+    }
+    state.counters["falls"] = falls;
+    state.counters["return_sum"] = return_sum;
     state.counters["drift_um"] = drift * 1e6;
     state.counters["slip_um"] = slip * 1e6;
     state.counters["lift_mm"] = r.right_foot_min_m * 1e3;
     state.counters["head_m"] = r.min_head_height_m;
   }
 }
-BENCHMARK(BM_NaoValidationFigures)->Arg(5)->Arg(10)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_NaoValidationFigures)->Arg(3)->Arg(4)->Arg(5)->Arg(10)->Unit(benchmark::kSecond)->Iterations(1);
 
 void BM_NaoReset(benchmark::State& state) {
   NaoPlant plant;

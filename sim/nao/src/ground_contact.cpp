@@ -121,12 +121,20 @@ void GroundContactForce::add_implicit_terms(const SimTK::State& state, ImplicitM
         c_t = params_.tangential_damping_N_s_per_m;
       }
     }
+    // J^T diag(k_t, k_t, k_n) J and the same with the dampers: symmetric, so each pair once (the
+    // (c, r) entry is the same product, bit for bit).
     for (int r = 0; r < m; ++r) {
-      for (int c = 0; c < m; ++c) {
+      for (int c = r; c < m; ++c) {
         const double zz = column[r][2] * column[c][2];
         const double tt = column[r][0] * column[c][0] + column[r][1] * column[c][1];
-        K(index[r], index[c]) += k_n * zz + k_t * tt;
-        D(index[r], index[c]) += c_n * zz + c_t * tt;
+        const double k = k_n * zz + k_t * tt;
+        const double d = c_n * zz + c_t * tt;
+        K(index[r], index[c]) += k;
+        D(index[r], index[c]) += d;
+        if (c != r) {
+          K(index[c], index[r]) += k;
+          D(index[c], index[r]) += d;
+        }
       }
     }
   }

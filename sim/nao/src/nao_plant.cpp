@@ -117,15 +117,18 @@ void NaoSystem::update_sensors() {
   system.realize(state, Stage::Velocity);
   NaoSensors& out = sensors;
   out.time_s = state.getTime();
+  // The pins' q and u straight from the state's vectors (what MobilizedBody::getOneQ/getOneU
+  // return, without a Simbody lookup per joint).
+  const Vector& q = state.getQ();
+  const Vector& u = state.getU();
   for (int j = 0; j < kNaoJoints; ++j) {
     if (is_hand(j)) {
       out.q_rad[j] = hand_opening[j];
       out.v_rad_s[j] = 0.0;
       continue;
     }
-    const MobilizedBody& mb = matter.getMobilizedBody(joint_body[j]);
-    out.q_rad[j] = mb.getOneQ(state, 0);
-    out.v_rad_s[j] = mb.getOneU(state, 0);
+    out.q_rad[j] = q[joint_q_index[j]];
+    out.v_rad_s[j] = u[joint_u_index[j]];
   }
   servo->motor_torques(state, out.tau_Nm);
 

@@ -154,7 +154,7 @@ class Executor {
       EpisodeParams<Cap>* params = params_in_->try_peek();
       if (params == nullptr) {
         ++counters_.learner_late_ticks;
-        warm_next_episode();
+        warm_next_episode(nullptr);  // the queue was just looked at: only the rollout slot to warm
         return false;
       }
       if (!params->planned_for(model_->size.joints, model_->size.features, model_->features.steps())) {
@@ -310,7 +310,7 @@ class Executor {
       }
     }
     phase_ = Phase::kHolding;
-    warm_next_episode();
+    warm_next_episode(params_in_->try_peek());
     return TickStatus::kReturning;
   }
 
@@ -319,7 +319,9 @@ class Executor {
   // parameter slot's header and plan row 0. They were last written by the learner (other core) or
   // many episodes ago; without this the first tick of an episode waited for them (2.0–2.2× a
   // median tick; with it 1.2–1.3×, bench/rt BM_TickProfile). A hint only: nothing is claimed or read.
-  void warm_next_episode() const noexcept {
+  // `params` is the parameter slot the caller peeked (nullptr: none waiting).
+  void warm_next_episode(const EpisodeParams<Cap>* params) const noexcept {
+    (void)params;  // without __builtin_prefetch there is nothing to warm
 #if defined(__GNUC__)
     if (const RolloutRecord<Cap>* r = rollouts_out_->try_claim()) {
       const char* lines[] = {reinterpret_cast<const char*>(r),
@@ -332,7 +334,7 @@ class Executor {
                              reinterpret_cast<const char*>(r->rewards.data())};
       for (const char* p : lines) __builtin_prefetch(p, 1);
     }
-    if (const EpisodeParams<Cap>* p = params_in_->try_peek()) {
+    if (const EpisodeParams<Cap>* p = params) {
       __builtin_prefetch(p, 0);
       __builtin_prefetch(reinterpret_cast<const char*>(&p->actions) + sizeof(p->actions) - 16, 0);
       __builtin_prefetch(p->actions.data(), 0);
