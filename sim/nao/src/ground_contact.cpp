@@ -162,6 +162,7 @@ void GroundContactForce::evaluate(const SimTK::State& state,
     }
     const Vec3 station = s.center_in_body + (~X_GB.R()) * Vec3(0.0, 0.0, -s.radius_m);
     const Vec3 v = pose.station_velocity(s.body, station);
+    f.lever_in_ground = X_GB.R() * station;
     // Hunt–Crossley on a Hertz sphere: k = 4/3 E* sqrt(r); the damping factor is clamped at zero so
     // a fast separation never pulls the body down.
     const double k = (4.0 / 3.0) * params_.plane_modulus_Pa * std::sqrt(s.radius_m);
@@ -193,15 +194,11 @@ void GroundContactForce::calcForce(const SimTK::State& state,
   // thread_local scratch: one System per thread, and calcForce is const.
   thread_local std::vector<ContactPointForce> forces;
   evaluate(state, forces);
-  BodyPoses pose(matter_, state);
   for (std::size_t i = 0; i < spheres_.size(); ++i) {
     if (!forces[i].touching) continue;
-    const ContactSphere& s = spheres_[i];
-    // MobilizedBody::applyForceToBodyPoint at the sphere's lowest point, with the cached pose.
-    const SimTK::Rotation& R_GB = pose(s.body).R();
-    const Vec3 station = s.center_in_body + (~R_GB) * Vec3(0.0, 0.0, -s.radius_m);
+    // MobilizedBody::applyForceToBodyPoint at the sphere's lowest point, its lever from evaluate.
     const Vec3& f = forces[i].force_in_ground;
-    body_forces[s.body] += SimTK::SpatialVec((R_GB * station) % f, f);
+    body_forces[spheres_[i].body] += SimTK::SpatialVec(forces[i].lever_in_ground % f, f);
   }
 }
 

@@ -39,6 +39,7 @@ struct ContactSphere {
 struct ContactPointForce {
   SimTK::Vec3 force_in_ground{0.0};
   SimTK::Vec3 point_in_ground{0.0};
+  SimTK::Vec3 lever_in_ground{0.0};  // from the body's origin to the point of application (touching only)
   bool touching = false;
 };
 

@@ -4,7 +4,7 @@
 // Why not SimbodyMatterSubsystem::calcM: it forms M one column at a time with n = 30 calls of
 // multiplyByM (O(n²) tree passes; 60 µs here, more than a whole 2 ms step). The composite-body
 // form needs one O(n) pass for the composite inertias (Simbody's calcCompositeBodyInertias) and
-// then, per mobility, a walk up its body's chain: about 3 µs for the NAO. Checked against calcM in
+// then, per mobility, a walk up its body's chain: about 6 µs for the NAO. Checked against calcM in
 // tests/sim/nao_stepper_test.cpp.
 #pragma once
 

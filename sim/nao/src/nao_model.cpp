@@ -157,12 +157,9 @@ void NaoSystem::build() {
   for (int jb = 0; jb < kNaoJoints; ++jb) {
     if (is_hand(jb)) {
       servo->set_actuated(jb, -1, -1, max_torque_Nm[jb]);
-      joint_q_index[jb] = joint_u_index[jb] = -1;
       continue;
     }
-    joint_q_index[jb] = q_of(joint_body[jb]);
-    joint_u_index[jb] = u_of(joint_body[jb]);
-    servo->set_actuated(jb, joint_q_index[jb], joint_u_index[jb], max_torque_Nm[jb]);
+    servo->set_actuated(jb, q_of(joint_body[jb]), u_of(joint_body[jb]), max_torque_Nm[jb]);
   }
   for (const auto& [name, index] : pin_of_joint) {
     const NaoJointRow& row = data.joint(name);

@@ -127,8 +127,8 @@ void NaoSystem::update_sensors() {
       out.v_rad_s[j] = 0.0;
       continue;
     }
-    out.q_rad[j] = q[joint_q_index[j]];
-    out.v_rad_s[j] = u[joint_u_index[j]];
+    out.q_rad[j] = q[servo->q_index(j)];
+    out.v_rad_s[j] = u[servo->u_index(j)];
   }
   servo->motor_torques(state, out.tau_Nm);
 

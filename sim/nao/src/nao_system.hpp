@@ -49,7 +49,6 @@ class NaoSystem {
   SimTK::MobilizedBodyIndex right_hip_yaw_pitch;
   int torso_q0 = 0;  // first q of the torso's free mobilizer (its unit quaternion)
   std::array<SimTK::MobilizedBodyIndex, kNaoJoints> joint_body{};  // invalid for the hands
-  std::array<int, kNaoJoints> joint_q_index{}, joint_u_index{};     // the pin's q and u; -1 for the hands
   std::map<SimTK::MobilizedBodyIndex, SimTK::Vec3> pin_axis;       // unit axis in the child body
 
   ServoForce* servo = nullptr;            // owned by its Force::Custom

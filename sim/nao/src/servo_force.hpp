@@ -39,6 +39,8 @@ class ServoForce : public SimTK::Force::Custom::Implementation {
  public:
   // Bus joint j is actuated through the pin with state indices (q, u) (hands are not: -1).
   void set_actuated(int joint, int q_index, int u_index, double max_torque_Nm);
+  int q_index(int joint) const { return q_[joint]; }  // -1 for the hands
+  int u_index(int joint) const { return u_[joint]; }
   void add_limit(const PinLimit& limit) { limits_.push_back(limit); }
   // Torque k·(q_L − q_R) + d·(v_L − v_R) on the right pin, its reaction on the left.
   void set_coupling(int q_left, int u_left, int q_right, int u_right, double stiffness_Nm_per_rad,
