@@ -53,14 +53,27 @@ class LaggingServoBus final : public hal::JointBus {
     state = state_;
     return hal::BusStatus::kOk;
   }
+  // A simulated robot resets itself at each episode start (ResetMode::kJumpToStart): without it the
+  // start state depends on how many ticks the executor held before (the learner's timing), and the
+  // two runs below part in the 12th digit.
+  void set_start_rad(int j, double q) noexcept { start_rad_[static_cast<std::size_t>(j)] = q; }
+  void reset() noexcept {
+    for (std::size_t k = 0; k < kJoints; ++k) {
+      state_.position_rad[k] = start_rad_[k];
+      state_.velocity_rad_s[k] = 0.0;
+    }
+  }
 
  private:
   hal::JointState state_{};
+  double start_rad_[kJoints] = {};
 };
 
 // The stack's task: reach a point with the end effector of a 3-link planar arm (links 0.3 m each).
 class ReachTask final : public hal::ControlTask {
  public:
+  explicit ReachTask(LaggingServoBus& robot) : robot_(robot) {}
+  void episode_started() noexcept override { robot_.reset(); }
   double step_reward(int t, const hal::JointVector&, const hal::JointVector& q) noexcept override {
     double x = 0.0, y = 0.0, angle = 0.0;
     for (int j = 0; j < kJoints; ++j) {
@@ -81,6 +94,7 @@ class ReachTask final : public hal::ControlTask {
   }
 
  private:
+  LaggingServoBus& robot_;
   double final_distance_m_ = 0.0;
 };
 
@@ -90,8 +104,10 @@ run::Rig make_rig() {
   rig.model->action_mode = lsps::rt::ActionMode::kAbsolute;
   rig.model->reset_mode = lsps::rt::ResetMode::kJumpToStart;
   rig.shape = run::task_shape_of(*rig.model, "reach3");
-  rig.bus = std::make_shared<LaggingServoBus>();
-  rig.task = std::make_shared<ReachTask>();
+  auto robot = std::make_shared<LaggingServoBus>();
+  for (int j = 0; j < kJoints; ++j) robot->set_start_rad(j, rig.model->start_posture_rad(j));
+  rig.task = std::make_shared<ReachTask>(*robot);
+  rig.bus = robot;
   rig.metric_names = {"final_distance_m"};
   rig.primary_metric = "final_distance_m";
   rig.lockstep = true;
