@@ -31,6 +31,13 @@ if(TARGET lsps_sim_nao)
   target_compile_definitions(lsps_apps PUBLIC LSPS_APPS_HAVE_NAO=1)
 endif()
 
+# Under mpirun, `lsps train` spreads one run over the job's ranks (run/mpi).
+if(TARGET lsps_run_mpi)
+  target_sources(lsps_apps PRIVATE src/mpi_job.cpp)
+  target_link_libraries(lsps_apps PUBLIC lsps::run_mpi)
+  target_compile_definitions(lsps_apps PUBLIC LSPS_APPS_HAVE_MPI=1)
+endif()
+
 add_executable(lsps src/main.cpp)
 target_link_libraries(lsps PRIVATE lsps_apps $<BUILD_INTERFACE:lsps_warnings>)
 install(TARGETS lsps RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

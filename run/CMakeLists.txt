@@ -9,6 +9,9 @@ add_library(lsps_run STATIC
   src/train.cpp
   src/play.cpp
   src/rt_thread.cpp
+  src/rt_supervisor.cpp
+  src/rollout_worker.cpp
+  src/episode_wire.cpp
   src/summary.cpp
   src/progress.cpp)
 add_library(lsps::run ALIAS lsps_run)
@@ -39,4 +42,9 @@ if(TARGET tomlplusplus::tomlplusplus)
     PRIVATE tomlplusplus::tomlplusplus $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:lsps_warnings>)
 else()
   message(STATUS "lsps: lsps::sweep not built (no toml++)")
+endif()
+
+# One run over the ranks of an MPI job (run/mpi: rank 0 the learner, the others rollout workers).
+if(NOT CMAKE_CROSSCOMPILING)
+  add_subdirectory(mpi)
 endif()

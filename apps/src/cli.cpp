@@ -91,7 +91,7 @@ void print_metrics(const std::vector<std::pair<std::string, double>>& m) {
 
 }  // namespace
 
-int run_cli(int argc, const char* const* argv, const RigFactory& rig_factory) {
+int run_cli(int argc, const char* const* argv, const RigFactory& rig_factory, const DistributedTrain* distributed) {
   CLI::App app{"lsps: latent space policy search (PePPcEr) on a real-time robot controller"};
   app.require_subcommand(1);
 
@@ -160,6 +160,8 @@ int run_cli(int argc, const char* const* argv, const RigFactory& rig_factory) {
   }
 
   try {
+    // Under mpirun only `train` is spread over the ranks; any other command runs on rank 0 alone.
+    if (distributed != nullptr && distributed->worker && !*train_cmd) return 0;
     if (*settings_cmd) {
       std::fputs(to_toml(Settings{}).c_str(), stdout);
       return 0;
@@ -185,7 +187,9 @@ int run_cli(int argc, const char* const* argv, const RigFactory& rig_factory) {
       }
       install_stop_handlers();
       o.stop_request = &g_stop_requested;
+      o.distributed = distributed;
       const RunSummary sum = train(o);
+      if (distributed != nullptr && distributed->worker) return 0;  // rank 0 reports the run
       std::printf("run folder: %s\n", resume.empty() ? o.settings.run.output.c_str() : resume.c_str());
       std::printf("updates %d, episodes %llu, rejected %llu; mean-policy return %.6g -> %.6g (best episode %.6g); %.1f s\n",
                   sum.iterations_done, static_cast<unsigned long long>(sum.counters.episodes),

@@ -39,7 +39,86 @@ std::string backend_hint(const Settings& s) {
                                 : "from the simulated plant";
 }
 
+namespace {
+
+run::RunOptions run_options(const Settings& s, const TrainOptions& opt, bool resuming) {
+  run::RunOptions ro;
+  ro.folder = s.run.output;
+  ro.resume = resuming;
+  ro.iterations = s.run.iterations;
+  ro.evaluate = s.run.evaluate;
+  ro.seed = static_cast<std::uint64_t>(s.run.seed);
+  ro.settings_text = to_toml(s);
+  ro.task_name = s.run.task;
+  ro.algorithm_name = s.run.algorithm;
+  ro.backend_name = s.run.backend;
+  ro.bus_hint = backend_hint(s);
+  ro.loop = loop_options(s);
+  ro.quiet = opt.quiet;
+  ro.stop_request = opt.stop_request;
+  ro.on_iteration = opt.on_iteration;
+  return ro;
+}
+
+Rig build_rig(const Settings& s, const TrainOptions& opt) {
+  try {
+    return opt.rig_factory ? opt.rig_factory(s) : make_rig(s);
+  } catch (const CommandError&) {
+    throw;
+  } catch (const SettingsError& e) {
+    throw CommandError(kExitUsage, e.what());
+  } catch (const std::exception& e) {
+    throw CommandError(kExitBackend, std::string("cannot start the ") + s.run.backend + " backend: " + e.what());
+  }
+}
+
+// A worker rank of a distributed run: the settings come from rank 0 (a worker host needs no config
+// file or run folder); it serves episodes until rank 0 says stop.
+RunSummary serve_as_worker(const TrainOptions& opt) {
+  const DistributedTrain& d = *opt.distributed;
+  std::string text;
+  RunSummary sum;
+  sum.command = "worker";
+  if (!d.share_settings(text, false)) return sum;  // rank 0 has no run (it says why)
+  Settings s;
+  try {
+    s = parse_settings(text, "the settings rank 0 sent");
+    validate(s);
+  } catch (const SettingsError& e) {
+    throw CommandError(kExitUsage, e.what());
+  }
+  Rig rig = build_rig(s, opt);
+  try {
+    d.serve(rig, run_options(s, opt, false));
+  } catch (const run::RunError& e) {
+    throw CommandError(exit_code_of(e), e.what());
+  }
+  return sum;
+}
+
+// Rank 0 shares the settings once; if it leaves before (bad settings, a folder in use), the
+// workers are told there is no run.
+struct ShareOnce {
+  const DistributedTrain* d;
+  bool done = false;
+  void share(std::string text) {
+    if (d == nullptr || done) return;
+    done = true;
+    d->share_settings(text, true);
+  }
+  ~ShareOnce() {
+    if (d != nullptr && !done) {
+      std::string none;
+      d->share_settings(none, false);
+    }
+  }
+};
+
+}  // namespace
+
 RunSummary train(const TrainOptions& opt) {
+  if (opt.distributed != nullptr && opt.distributed->worker) return serve_as_worker(opt);
+  ShareOnce share{opt.distributed};
   const bool resuming = !opt.resume_dir.empty();
   Settings s;
   try {
@@ -58,46 +137,24 @@ RunSummary train(const TrainOptions& opt) {
     throw CommandError(kExitUsage, e.what());
   }
 
-  run::RunOptions ro;
-  ro.folder = s.run.output;
-  ro.resume = resuming;
-  ro.iterations = s.run.iterations;
-  ro.evaluate = s.run.evaluate;
-  ro.seed = static_cast<std::uint64_t>(s.run.seed);
-  ro.settings_text = to_toml(s);
-  ro.task_name = s.run.task;
-  ro.algorithm_name = s.run.algorithm;
-  ro.backend_name = s.run.backend;
-  ro.bus_hint = backend_hint(s);
-  ro.loop = loop_options(s);
-  ro.quiet = opt.quiet;
-  ro.stop_request = opt.stop_request;
-  ro.on_iteration = opt.on_iteration;
+  const run::RunOptions ro = run_options(s, opt, resuming);
 
   // Refuse a folder that holds another run before any backend starts.
   if (!resuming && (fs::exists(fs::path(ro.folder) / learner::store::kRolloutLogFile) ||
                     fs::exists(fs::path(ro.folder) / learner::store::kSettingsFile)))
     throw CommandError(kExitUsage, "run folder " + ro.folder.string() +
                                        " already holds a run: continue it with --resume, or choose another --out");
-  Rig rig;
-  try {
-    rig = opt.rig_factory ? opt.rig_factory(s) : make_rig(s);
-  } catch (const CommandError&) {
-    throw;
-  } catch (const SettingsError& e) {
-    throw CommandError(kExitUsage, e.what());
-  } catch (const std::exception& e) {
-    throw CommandError(kExitBackend, std::string("cannot start the ") + s.run.backend + " backend: " + e.what());
-  }
+  Rig rig = build_rig(s, opt);
   std::unique_ptr<learner::Learner> l;
   try {
     l = make_learner(s, rig.shape);
   } catch (const std::exception& e) {
     throw CommandError(kExitUsage, std::string("cannot build the learner: ") + e.what());
   }
+  share.share(ro.settings_text);
   RunSummary sum;
   try {
-    sum = run::train(rig, std::move(l), ro);
+    sum = opt.distributed != nullptr ? opt.distributed->train(rig, std::move(l), ro) : run::train(rig, std::move(l), ro);
   } catch (const run::RunError& e) {
     throw CommandError(exit_code_of(e), e.what());
   }

@@ -290,6 +290,16 @@ void Run::start(const hal::JointState& now) {
   learner_poll();
 }
 
+void Run::start_remote() {
+  State& s = *s_;
+  s.t0 = steady_s();
+  s.samples_before = s.session->counters().samples_used;
+  s.started = true;
+  learner_poll();
+}
+
+Run::RemoteEpisodes Run::remote() { return RemoteEpisodes{*s_->params, *s_->rollouts, *s_->metrics}; }
+
 bool Run::learner_poll() {
   State& s = *s_;
   if (!s.started || s.finished) return false;

@@ -9,6 +9,7 @@
 
 #include "lsps/hal/clock.hpp"
 #include "lsps/run/run.hpp"
+#include "rt_supervisor.hpp"
 #include "rt_thread.hpp"
 
 namespace lsps::run {
@@ -28,11 +29,8 @@ RunSummary train(Rig& rig, std::unique_ptr<learner::Learner> learner, const RunO
   require_live_bus(*rig.bus, options.loop.bus_timeout_s, hint, *first_state);
   run.start(*first_state);
 
-  const FaultPolicy& fp = options.faults;
-  const auto fault_ticks_limit =
-      static_cast<std::int64_t>(std::ceil(std::max(0.0, fp.reenable_after_s) * options.loop.control_rate_hz));
   std::atomic<bool> stop{false}, abort{false};
-  std::string learner_error, fault_error;
+  std::string learner_error;
   bool stopped_by_request = false;
   RtReport rt_report;
   std::thread learner_thread([&] {
@@ -52,44 +50,7 @@ RunSummary train(Rig& rig, std::unique_ptr<learner::Learner> learner, const RunO
   });
 
   // The RT loop, restarted after each re-activation of faulted drives (this thread is not RT).
-  int reenables_in_a_row = 0;
-  double fault_s = 0.0;
-  std::uint64_t completed_at_fault = 0;
-  for (;;) {
-    RtExit exit = RtExit::kStopped;
-    std::thread rt_thread([&] {
-      exit = run_rt_thread(options.loop, *rig.bus, run.control_step(), stop, abort, rt_report, fault_ticks_limit);
-    });
-    rt_thread.join();
-    if (exit != RtExit::kFaultedTooLong) break;
-    // The drives have been faulted for reenable_after_s: an episode completed since the last
-    // re-activation means they had come back, so this is a new fault.
-    const std::uint64_t completed = run.control_step().executor().counters().episodes_completed;
-    if (completed != completed_at_fault) {
-      reenables_in_a_row = 0;
-      fault_s = 0.0;
-      completed_at_fault = completed;
-    }
-    fault_s += std::max(0.0, fp.reenable_after_s);
-    if (reenables_in_a_row >= fp.max_reenables_in_a_row || fault_s >= fp.max_fault_s) {
-      char text[256];
-      std::snprintf(text, sizeof text,
-                    "the drives stayed faulted: %d re-activations in a row without a completed episode, %.1f s of "
-                    "faults (limits: %d, %.1f s)",
-                    reenables_in_a_row, fault_s, fp.max_reenables_in_a_row, fp.max_fault_s);
-      fault_error = text;
-      abort.store(true);
-      break;
-    }
-    ++reenables_in_a_row;
-    ++rt_report.reactivations;
-    rig.bus->activate();
-    auto state = std::make_unique<hal::JointState>();
-    const hal::BusStatus st = rig.bus->read(*state, hal::monotonic_ns() + static_cast<std::int64_t>(
-                                                                             options.loop.bus_timeout_s * 1e9));
-    if (st != hal::BusStatus::kOk) ++rt_report.reactivation_failures;
-    if (abort.load() || stop.load()) break;
-  }
+  const std::string fault_error = supervise_rt_loop(options, *rig.bus, run.control_step(), stop, abort, rt_report);
   learner_thread.join();
 
   if (!fault_error.empty()) run.note("run stopped: " + fault_error);

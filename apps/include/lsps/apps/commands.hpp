@@ -9,6 +9,7 @@
 #include "lsps/run/play.hpp"
 #include "lsps/run/summary.hpp"
 #include "lsps/apps/settings.hpp"
+#include "lsps/apps/train.hpp"
 
 namespace lsps::apps {
 
@@ -40,6 +41,11 @@ using run::PlayReport;
 PlayReport play(const PlayOptions& o);  // throws CommandError
 
 // The lsps command line (main() calls this; tests call it with their own rig factory).
-int run_cli(int argc, const char* const* argv, const RigFactory& rig_factory = {});
+// `distributed`: this process is one rank of an MPI job (apps/src/mpi_job.cpp), null: one process.
+int run_cli(int argc, const char* const* argv, const RigFactory& rig_factory = {},
+            const DistributedTrain* distributed = nullptr);
+
+// main() under mpirun (with OpenMPI built in): `lsps train` spread over the job's ranks.
+int run_cli_in_mpi_job(int argc, char** argv);
 
 }  // namespace lsps::apps

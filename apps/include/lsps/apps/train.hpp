@@ -6,12 +6,15 @@
 #include <atomic>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
 #include "lsps/apps/rig.hpp"
 #include "lsps/apps/settings.hpp"
+#include "lsps/learner/learner.hpp"
 #include "lsps/run/error.hpp"
+#include "lsps/run/rig.hpp"
 #include "lsps/run/options.hpp"
 #include "lsps/run/summary.hpp"
 
@@ -31,6 +34,17 @@ inline constexpr int kExitRun = 4;      // the run failed (I/O, a log of other s
 // The exit code of a library error.
 int exit_code_of(const run::RunError& e);
 
+// One run over the ranks of an MPI job, without apps/ seeing MPI (apps/src/mpi_job.cpp fills it in
+// from lsps::run::mpi). Rank 0 resolves the settings and shares them; every other rank builds its
+// rig from them and serves episodes.
+struct DistributedTrain {
+  bool worker = false;  // this rank serves episodes; rank 0 learns
+  // Rank 0: send the settings text (ok false: there is no run). Workers: receive it; false: no run.
+  std::function<bool(std::string& settings_text, bool ok)> share_settings;
+  std::function<RunSummary(run::Rig&, std::unique_ptr<learner::Learner>, const run::RunOptions&)> train;
+  std::function<void(run::Rig&, const run::RunOptions&)> serve;
+};
+
 struct TrainOptions {
   Settings settings;                 // a new run (ignored with resume_dir)
   std::filesystem::path resume_dir;  // continue this run
@@ -41,6 +55,7 @@ struct TrainOptions {
   // Called on the learner thread after every evaluated policy (a host's own progress display: the
   // Python module's callback). Empty: none.
   std::function<void(const learner::IterationPoint&)> on_iteration;
+  const DistributedTrain* distributed = nullptr;  // under mpirun with K >= 2 ranks; null: one process
 };
 
 // Throws CommandError.

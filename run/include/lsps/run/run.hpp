@@ -44,6 +44,20 @@ class Run {
   // Throws RunError (kBackend) when the posture is outside the joint limits or not finite.
   void start(const hal::JointState& now);
 
+  // For a host that runs the episodes elsewhere (lsps::run::mpi's rank 0, whose rollout workers
+  // are other processes): no local executor starts. The host takes each planned episode from
+  // remote().params in the order published (the order of the episode ids), has it run, and hands
+  // back each episode's metrics, then its record, in that same order, through remote().metrics and
+  // remote().rollouts. learner_poll() then goes on exactly as with a local executor, so the run
+  // (schedule, log, policies) is the same run whoever ran its episodes.
+  struct RemoteEpisodes {
+    hal::RunExecutor::ParamsChannel& params;
+    hal::RunExecutor::RolloutChannel& rollouts;
+    hal::MetricsChannel& metrics;
+  };
+  void start_remote();
+  RemoteEpisodes remote();
+
   // RT side, once per period (noexcept, allocation-free): the state read this period and how the
   // read went; the command to send is written to `command`.
   rt::TickStatus rt_step(const hal::JointState& measured, hal::BusStatus read_status,

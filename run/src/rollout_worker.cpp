@@ -1,0 +1,134 @@
+#include "lsps/run/rollout_worker.hpp"
+
+#include <deque>
+#include <mutex>
+#include <thread>
+
+#include "lsps/run/error.hpp"
+#include "lsps/run/run.hpp"
+#include "rt_supervisor.hpp"
+#include "rt_thread.hpp"
+
+namespace lsps::run {
+
+struct RolloutWorker::State {
+  Rig& rig;
+  RunOptions opt;
+  // Preallocated before the RT side starts; the RT side touches nothing else.
+  std::unique_ptr<hal::RunExecutor::ParamsChannel> params = std::make_unique<hal::RunExecutor::ParamsChannel>();
+  std::unique_ptr<hal::RunExecutor::RolloutChannel> rollouts = std::make_unique<hal::RunExecutor::RolloutChannel>();
+  std::unique_ptr<hal::MetricsChannel> metrics = std::make_unique<hal::MetricsChannel>();
+  std::unique_ptr<hal::RunExecutor> exec = std::make_unique<hal::RunExecutor>();
+  std::unique_ptr<hal::ControlStep> step;
+  std::deque<hal::EpisodeMetrics> pending_metrics;
+  hal::EpisodeMetrics current_metrics{};
+  std::atomic<bool> stop{false}, abort{false}, loop_ended{false};
+  std::thread supervisor;
+  mutable std::mutex failure_mutex;  // the supervisor writes `failure` once, the caller reads it
+  std::string failure;
+  RtReport report;
+  bool activated = false;
+
+  State(Rig& r, const RunOptions& o) : rig(r), opt(o) {}
+};
+
+RolloutWorker::RolloutWorker(Rig& rig, const RunOptions& options) : s_(std::make_unique<State>(rig, options)) {
+  if (!rig.bus) throw RunError(ErrorKind::kSettings, "a rollout worker needs a rig with a bus");
+  try {
+    validate_rig(rig);
+  } catch (const std::exception& e) {
+    throw RunError(ErrorKind::kSettings, e.what());
+  }
+  s_->step = std::make_unique<hal::ControlStep>(*rig.task, *s_->exec, *s_->metrics);
+}
+
+RolloutWorker::~RolloutWorker() {
+  try {
+    stop();
+  } catch (...) {
+  }
+}
+
+void RolloutWorker::start() {
+  State& s = *s_;
+  if (const hal::BusStatus st = s.rig.bus->activate(); st != hal::BusStatus::kOk)
+    throw RunError(ErrorKind::kBackend, std::string("cannot activate the ") + s.opt.backend_name + " bus (" +
+                                            hal::to_string(st) + ")");
+  s.activated = true;
+  const std::string hint = s.opt.bus_hint.empty() ? "on the " + s.opt.backend_name + " bus" : s.opt.bus_hint;
+  auto now = std::make_unique<hal::JointState>();
+  require_live_bus(*s.rig.bus, s.opt.loop.bus_timeout_s, hint, *now);
+  const int d = s.rig.model->size.joints;
+  hal::JointVector q0(d);
+  for (int j = 0; j < d; ++j) q0(j) = now->position_rad[static_cast<std::size_t>(j)];
+  if (const rt::Status st = s.exec->init(*s.rig.model, *s.params, *s.rollouts, q0); !rt::ok(st))
+    throw RunError(ErrorKind::kBackend, std::string("cannot start the executor: ") + rt::to_string(st) +
+                                            " (is the robot's posture inside the joint limits?)");
+  s.supervisor = std::thread([&s] {
+    std::string why;
+    try {
+      why = supervise_rt_loop(s.opt, *s.rig.bus, *s.step, s.stop, s.abort, s.report);
+    } catch (const std::exception& e) {
+      why = e.what();
+    }
+    {
+      std::lock_guard<std::mutex> lock(s.failure_mutex);
+      s.failure = why;
+    }
+    s.loop_ended.store(true);
+  });
+}
+
+RolloutWorker::EpisodeParams* RolloutWorker::claim() { return s_->params->try_claim(); }
+
+rt::Status RolloutWorker::submit() {
+  State& s = *s_;
+  EpisodeParams* slot = s.params->try_claim();
+  if (slot == nullptr) return rt::Status::kInvalidSize;
+  const rt::Status st = slot->plan_actions(s.rig.model->features);
+  if (rt::ok(st)) s.params->publish();
+  return st;
+}
+
+const RolloutWorker::RolloutRecord* RolloutWorker::peek_finished(const hal::EpisodeMetrics*& metrics) {
+  State& s = *s_;
+  metrics = nullptr;
+  RolloutRecord* rec = s.rollouts->try_peek();
+  if (rec == nullptr) return nullptr;
+  if (rec->completed) {
+    // The tick that closes an episode publishes its metrics right before its record.
+    while (hal::EpisodeMetrics* m = s.metrics->try_peek()) {
+      s.pending_metrics.push_back(*m);
+      s.metrics->release();
+    }
+    while (!s.pending_metrics.empty() && s.pending_metrics.front().episode_id < rec->episode_id)
+      s.pending_metrics.pop_front();  // of an episode that was dropped
+    if (!s.pending_metrics.empty() && s.pending_metrics.front().episode_id == rec->episode_id) {
+      s.current_metrics = s.pending_metrics.front();
+      s.pending_metrics.pop_front();
+      metrics = &s.current_metrics;
+    }
+  }
+  return rec;
+}
+
+void RolloutWorker::release_finished() { s_->rollouts->release(); }
+
+std::string RolloutWorker::failure() const {
+  if (!s_->loop_ended.load()) return "";
+  std::lock_guard<std::mutex> lock(s_->failure_mutex);
+  return s_->failure;
+}
+
+RtReport RolloutWorker::stop() {
+  State& s = *s_;
+  s.stop.store(true, std::memory_order_release);
+  if (s.supervisor.joinable()) s.supervisor.join();
+  if (s.activated) {
+    s.rig.bus->deactivate();
+    s.activated = false;
+  }
+  return s.report;
+}
+
+}  // namespace lsps::run
