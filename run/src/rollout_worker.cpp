@@ -1,5 +1,6 @@
 #include "lsps/run/rollout_worker.hpp"
 
+#include <chrono>
 #include <deque>
 #include <mutex>
 #include <thread>
@@ -10,6 +11,13 @@
 #include "rt_thread.hpp"
 
 namespace lsps::run {
+namespace {
+
+double steady_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
 
 struct RolloutWorker::State {
   Rig& rig;
@@ -22,6 +30,8 @@ struct RolloutWorker::State {
   std::unique_ptr<hal::ControlStep> step;
   std::deque<hal::EpisodeMetrics> pending_metrics;
   hal::EpisodeMetrics current_metrics{};
+  std::uint64_t metrics_wait_id = 0;  // the record whose metrics are awaited, since when
+  double metrics_wait_since_s = 0.0;
   std::atomic<bool> stop{false}, abort{false}, loop_ended{false};
   std::thread supervisor;
   mutable std::mutex failure_mutex;  // the supervisor writes `failure` once, the caller reads it
@@ -96,7 +106,6 @@ const RolloutWorker::RolloutRecord* RolloutWorker::peek_finished(const hal::Epis
   RolloutRecord* rec = s.rollouts->try_peek();
   if (rec == nullptr) return nullptr;
   if (rec->completed) {
-    // The tick that closes an episode publishes its metrics right before its record.
     while (hal::EpisodeMetrics* m = s.metrics->try_peek()) {
       s.pending_metrics.push_back(*m);
       s.metrics->release();
@@ -107,6 +116,18 @@ const RolloutWorker::RolloutRecord* RolloutWorker::peek_finished(const hal::Epis
       s.current_metrics = s.pending_metrics.front();
       s.pending_metrics.pop_front();
       metrics = &s.current_metrics;
+      s.metrics_wait_id = 0;
+    } else {
+      // The tick that closes an episode publishes its record, then its metrics: not here yet. A
+      // metrics channel that was full (counted by the step as metrics_dropped) never brings them:
+      // after a second the record goes without, as run::Run does.
+      const double now = steady_s();
+      if (s.metrics_wait_id != rec->episode_id) {
+        s.metrics_wait_id = rec->episode_id;
+        s.metrics_wait_since_s = now;
+      }
+      if (now - s.metrics_wait_since_s < 1.0) return nullptr;
+      s.metrics_wait_id = 0;
     }
   }
   return rec;

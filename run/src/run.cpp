@@ -130,7 +130,7 @@ struct Run::State {
   }
 
   // The metrics of episode `id` from the RT side (they are published in the tick that closes the
-  // episode, right before its rollout; waits up to 1 s for a slow publisher).
+  // episode, right after its record; waits up to 1 s for a slow publisher).
   bool find_metrics(std::uint64_t id, hal::EpisodeMetrics& out) {
     const double give_up = steady_s() + 1.0;
     for (;;) {

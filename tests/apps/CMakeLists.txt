@@ -18,3 +18,15 @@ if(TARGET lsps_sim_nao)
   lsps_add_gtest(lsps_apps_nao_tests SOURCES test_nao.cpp LIBS lsps_apps LABELS tsan TIMEOUT 600)
   add_dependencies(lsps_tsan_tests lsps_apps_nao_tests)
 endif()
+
+# One run over the ranks of an MPI job, for real: mpirun -n 3 --oversubscribe on localhost (only in the
+# release stage: OpenMPI's own allocations are not the sanitizers' business).
+if(TARGET lsps_run_mpi)
+  find_package(MPI COMPONENTS CXX REQUIRED)
+  lsps_add_gtest(lsps_apps_mpi_tests SOURCES test_mpi.cpp LIBS lsps_apps
+    LABELS "release;mpi" TIMEOUT 900)
+  target_compile_definitions(lsps_apps_mpi_tests PRIVATE LSPS_BINARY="$<TARGET_FILE:lsps>"
+    LSPS_MPIEXEC="${MPIEXEC_EXECUTABLE}" LSPS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    $<$<TARGET_EXISTS:lsps_sim_nao>:LSPS_TEST_HAVE_NAO=1>)
+  add_dependencies(lsps_apps_mpi_tests lsps)
+endif()
