@@ -84,6 +84,14 @@ std::string summary_json(const RunSummary& s) {
   t["reactivations"] = r.reactivations;
   t["reactivation_failures"] = r.reactivation_failures;
   for (const auto& [n, v] : s.bus_counters) j["bus"][n] = v;
+  if (s.transfer.workers > 0) {
+    auto& w = j["workers"];
+    w["ranks"] = s.transfer.workers;
+    w["episodes_sent"] = s.transfer.episodes_sent;
+    w["results_received"] = s.transfer.results_received;
+    w["bytes_to_workers"] = s.transfer.bytes_to_workers;
+    w["bytes_from_workers"] = s.transfer.bytes_from_workers;
+  }
   return j.dump(2) + "\n";
 }
 

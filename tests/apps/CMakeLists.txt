@@ -1,7 +1,7 @@
 # tests/apps: the command's settings, the session replay over its learners, and whole runs of the lsps
 # command (threads, kill -9 and resume, bad input and exit codes).
 lsps_add_gtest(lsps_apps_unit_tests
-  SOURCES test_settings.cpp test_session.cpp test_summary.cpp test_sweep.cpp
+  SOURCES test_settings.cpp test_session.cpp test_summary.cpp test_sweep.cpp test_episode_wire.cpp
   LIBS lsps_apps)
 
 lsps_add_gtest(lsps_apps_run_tests

@@ -368,7 +368,11 @@ RunSummary train_rank0(Job& job, Rig& rig, std::unique_ptr<learner::Learner> lea
   std::string results_error;
   try {
     sum = run.finish(&rt);
+    sum.transfer = tc;
+    write_summary(options.folder, sum);
   } catch (const RunError& e) {
+    results_error = e.what();
+  } catch (const std::exception& e) {
     results_error = e.what();
   }
   const std::string also = results_error.empty() ? "" : "; also: " + results_error;

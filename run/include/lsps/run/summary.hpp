@@ -33,6 +33,13 @@ struct RtReport {
   std::uint64_t reactivation_failures = 0;  // ... that did not bring them back
 };
 
+// A run whose episodes ran in other processes (lsps::run::mpi): how many, and what crossed the wire.
+struct TransferReport {
+  int workers = 0;  // 0: the episodes ran in this process
+  std::uint64_t episodes_sent = 0, results_received = 0;
+  std::uint64_t bytes_to_workers = 0, bytes_from_workers = 0;
+};
+
 // Time to skill: the first evaluation whose mean policy the task calls a success (the episode metric
 // hal::kSuccessMetric >= 0.5; the nao-stand task reports one, see sim/nao/README.md). Run-wide: the
 // wall time and the rollouts count every session of a resumed run.
@@ -64,6 +71,7 @@ struct RunSummary {
   FirstSuccess first_success;
   int iterations_done = 0;
   std::vector<std::pair<std::string, std::uint64_t>> bus_counters;  // Rig::bus_counters (CAN, the plant bus)
+  TransferReport transfer;  // summary.json's "workers" section when workers > 0
 };
 
 std::string summary_json(const RunSummary& s);

@@ -63,12 +63,8 @@ struct DistributedOptions {
   double worker_silence_s = 60.0;   // a worker with episodes that sends nothing this long stops the run
 };
 
-// What crossed the wire, for the summary and the benchmark.
-struct TransferCounters {
-  int workers = 0;
-  std::uint64_t episodes_sent = 0, results_received = 0;
-  std::uint64_t bytes_to_workers = 0, bytes_from_workers = 0;
-};
+// What crossed the wire (also in summary.json's "workers" section).
+using TransferCounters = TransferReport;
 
 // Rank 0 (job.size() >= 2): the whole run with the job's other ranks as rollout workers. The rig
 // gives the model, the shape and the metric names; its bus is never activated here. Throws
