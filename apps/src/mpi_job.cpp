@@ -15,9 +15,12 @@ int run_cli_in_mpi_job(int argc, char** argv) {
   DistributedTrain d;
   d.worker = job.rank() != 0;
   d.share_settings = [&job](std::string& text, bool ok) { return mpi::share_text(job, text, ok); };
-  d.train = [&job](run::Rig& rig, std::unique_ptr<learner::Learner> l, const run::RunOptions& o) {
+  d.train = [&job](run::Rig& rig, std::unique_ptr<learner::Learner> l, const run::RunOptions& o,
+                   double worker_silence_s) {
     mpi::TransferCounters tc;
-    RunSummary sum = mpi::train_rank0(job, rig, std::move(l), o, mpi::DistributedOptions{}, &tc);
+    mpi::DistributedOptions dist;
+    dist.worker_silence_s = worker_silence_s;
+    RunSummary sum = mpi::train_rank0(job, rig, std::move(l), o, dist, &tc);
     if (!o.quiet)
       std::fprintf(stderr, "lsps: %d worker ranks: %llu episodes out (%.1f kB), %llu results back (%.1f kB)\n",
                    tc.workers, static_cast<unsigned long long>(tc.episodes_sent), static_cast<double>(tc.bytes_to_workers) / 1e3,

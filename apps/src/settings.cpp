@@ -62,6 +62,7 @@ std::vector<Field> fields(Settings& s) {
       {"rt", "lock_memory", &s.rt.lock_memory, "mlockall (steady clock)"},
       {"rt", "bus_timeout_s", &s.rt.bus_timeout_s, "silent-bus check and lockstep read deadline"},
       {"rt", "read_budget_fraction", &s.rt.read_budget_fraction, "steady clock: read deadline / period"},
+      {"rt", "worker_silence_s", &s.rt.worker_silence_s, "mpirun: a worker rank silent this long is given up on"},
       {"arm", "joints", &s.arm.joints, "links of the planar arm"},
       {"arm", "steps", &s.arm.steps, "steps T of an episode"},
       {"nao", "episode_s", &s.nao.episode_s, "episode length"},
@@ -294,6 +295,8 @@ void validate(const Settings& s) {
   require_choice("rt.clock", s.rt.clock, "virtual", "steady");
   require(s.rt.fifo_priority >= 0 && s.rt.fifo_priority <= 99, "setting rt.fifo_priority must be in 0..99");
   require(s.rt.bus_timeout_s > 0.0 && s.rt.bus_timeout_s <= 60.0, "setting rt.bus_timeout_s must be in (0, 60]");
+  require(s.rt.worker_silence_s > 0.0 && s.rt.worker_silence_s <= 86400.0,
+          "setting rt.worker_silence_s must be in (0, 86400]");
   require(s.rt.read_budget_fraction > 0.0 && s.rt.read_budget_fraction < 1.0,
           "setting rt.read_budget_fraction must be in (0, 1)");
   require(s.arm.joints >= 2 && s.arm.joints <= 32, "setting arm.joints must be in 2..32");

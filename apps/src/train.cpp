@@ -154,7 +154,7 @@ RunSummary train(const TrainOptions& opt) {
   share.share(ro.settings_text);
   RunSummary sum;
   try {
-    sum = opt.distributed != nullptr ? opt.distributed->train(rig, std::move(l), ro) : run::train(rig, std::move(l), ro);
+    sum = opt.distributed != nullptr ? opt.distributed->train(rig, std::move(l), ro, s.rt.worker_silence_s) : run::train(rig, std::move(l), ro);
   } catch (const run::RunError& e) {
     throw CommandError(exit_code_of(e), e.what());
   }

@@ -2,8 +2,9 @@
 // set here, not by the user): the distributed run is the single-process run — the same policies
 // byte for byte and the same rollout log record for record (all but each record's wall-clock time)
 // — on the planar arm and on the Simbody NAO; a worker rank killed mid-run ends the job without a
-// hang and leaves a folder that resumes (again under mpirun) to the uninterrupted run; a run that
-// cannot start ends every rank with the error.
+// hang and leaves a folder that resumes (again under mpirun) to the uninterrupted run; a hung worker
+// rank's episodes go to the others and the run finishes the same; a run that cannot start ends every
+// rank with the error.
 #include <gtest/gtest.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -261,6 +262,38 @@ TEST(MpiRun, AWorkerKilledMidRunEndsTheJobAndTheFolderResumesToTheUninterruptedR
   const auto sum = nlohmann::json::parse(read_whole_file(victim / "summary.json"));
   EXPECT_TRUE(sum["finished"].get<bool>());
   EXPECT_GE(sum["sessions"].get<int>(), 2);
+}
+
+TEST(MpiRun, AHungWorkersEpisodesGoToTheOthersAndTheRunIsTheSame) {
+  Scratch s("hung");
+  const int iterations = 150;
+  ASSERT_EQ(wait_exit(spawn(one_process(arm_args(s.dir / "reference", iterations)), s.dir / "ref.log")), 0);
+  const fs::path run = s.dir / "hung";
+  std::vector<std::string> args = arm_args(run, iterations);
+  args.insert(args.end(), {"--set", "rt.worker_silence_s=2"});
+  const pid_t job = spawn(mpirun(3, args), s.dir / "hung.log");
+  // Freeze worker rank 1 (SIGSTOP: a hung process, a frozen host) once a fifth of the run is logged.
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  std::error_code ec;
+  const auto fifth = fs::file_size(s.dir / "reference" / "rollouts.lsrl") / 5;
+  while ((!fs::exists(run / "rollouts.lsrl") || fs::file_size(run / "rollouts.lsrl", ec) < fifth) &&
+         std::chrono::steady_clock::now() < give_up)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  const pid_t worker = rank_pid(job, 1);
+  ASSERT_GT(worker, 0) << "no rank 1 among mpirun's children";
+  ASSERT_EQ(::kill(worker, SIGSTOP), 0);
+  const int code = wait_exit(job, std::chrono::seconds(120));
+  ::kill(worker, SIGKILL);  // if mpirun left it behind
+  ASSERT_NE(code, -1000) << "the job hung with a hung worker";
+  // The run went on with rank 2 and finished: the same run as in one process. (mpirun itself calls
+  // the job's end abnormal: rank 0 leaves without MPI_Finalize, which would wait for rank 1.)
+  const std::string said = text_of(s.dir / "hung.log");
+  EXPECT_NE(said.find("run folder: " + run.string()), std::string::npos) << said;
+  EXPECT_NE(read_whole_file(run / "events.log").find("worker rank 1 sent nothing for"), std::string::npos);
+  const auto sum = nlohmann::json::parse(read_whole_file(run / "summary.json"));
+  EXPECT_TRUE(sum["finished"].get<bool>());
+  expect_same_policies(s.dir / "reference", run, iterations);
+  expect_same_log(s.dir / "reference" / "rollouts.lsrl", run / "rollouts.lsrl");
 }
 
 TEST(MpiRun, ARunThatCannotStartEndsEveryRankWithTheError) {

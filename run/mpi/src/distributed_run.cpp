@@ -42,6 +42,7 @@ class Outbox {
     items_.emplace_back();
     Item& it = items_.back();
     it.bytes = std::move(bytes);
+    it.to = to;
     MPI_Isend(it.bytes.data(), static_cast<int>(it.bytes.size()), MPI_BYTE, to, tag, MPI_COMM_WORLD, &it.request);
   }
   void reap() {
@@ -49,6 +50,14 @@ class Outbox {
       int done = 0;
       MPI_Test(&it->request, &done, MPI_STATUS_IGNORE);
       it = done ? items_.erase(it) : std::next(it);
+    }
+  }
+  // A peer given up on (silent): its sends will never complete, and nobody waits for them.
+  void abandon(int to) {
+    for (auto it = items_.begin(); it != items_.end();) {
+      auto next = std::next(it);
+      if (it->to == to) abandoned_.splice(abandoned_.end(), items_, it);
+      it = next;
     }
   }
   // Waits for every send to complete, at most `timeout_s` (a peer that is gone never receives).
@@ -65,9 +74,11 @@ class Outbox {
  private:
   struct Item {
     Bytes bytes;
+    int to = 0;
     MPI_Request request = MPI_REQUEST_NULL;
   };
   std::list<Item> items_;
+  std::list<Item> abandoned_;  // to a peer given up on: never waited for (their buffers must live on)
 };
 
 // A message waiting, if any: its source, tag and bytes.
@@ -132,7 +143,7 @@ struct WorkerSlot {
   int rank = 0;
   std::deque<std::uint64_t> in_flight;  // episode ids sent, in the order sent (= the order it runs them)
   double last_heard_s = 0.0;
-  bool stopped = false;  // it reported a failure: sent nothing more
+  bool stopped = false;  // it reported a failure, or went silent: it gets nothing more
 };
 
 // One episode from the moment rank 0 took it from the learner until it goes back in id order.
@@ -141,6 +152,7 @@ struct Pending {
   bool dropped = false;  // the worker's executor refused it (counted there, as in one process)
   bool arrived = false;
   int from = 0;
+  Bytes episode;  // kept until its result arrives: a silent worker's episodes go to another
   Bytes result;
 };
 
@@ -204,8 +216,8 @@ RunSummary train_rank0(Job& job, Rig& rig, std::unique_ptr<learner::Learner> lea
     workers[static_cast<std::size_t>(w)].last_heard_s = t_start;
   }
   std::deque<Pending> order;   // every episode taken from the learner and not yet handed back, id order
-  std::deque<Bytes> unsent;    // encoded, waiting for a worker with room (same order as their ids)
-  std::deque<std::uint64_t> unsent_ids;
+  std::deque<std::uint64_t> unsent;  // ids waiting for a worker with room
+  int lost_workers = 0;
   Outbox outbox;
   Bytes message;
   std::string failure;
@@ -226,12 +238,10 @@ RunSummary train_rank0(Job& job, Rig& rig, std::unique_ptr<learner::Learner> lea
       bool busy = run.learner_poll();
       // Take every episode the learner published, in order.
       while (rt::EpisodeParams<Cap>* p = remote.params.try_peek()) {
-        Bytes b;
-        encode_episode(*p, b);
         order.emplace_back();
         order.back().id = p->episode_id;
-        unsent_ids.push_back(p->episode_id);
-        unsent.push_back(std::move(b));
+        encode_episode(*p, order.back().episode);
+        unsent.push_back(p->episode_id);
         remote.params.release();
         busy = true;
       }
@@ -244,12 +254,12 @@ RunSummary train_rank0(Job& job, Rig& rig, std::unique_ptr<learner::Learner> lea
             best = &w;
         if (best == nullptr) break;
         if (best->in_flight.empty()) best->last_heard_s = steady_s();  // its silence counts from now
-        best->in_flight.push_back(unsent_ids.front());
-        tc.bytes_to_workers += unsent.front().size();
+        const Pending* p = pending_of(unsent.front());
+        best->in_flight.push_back(unsent.front());
+        tc.bytes_to_workers += p->episode.size();
         ++tc.episodes_sent;
-        outbox.send(std::move(unsent.front()), best->rank, kEpisode);
+        outbox.send(p->episode, best->rank, kEpisode);
         unsent.pop_front();
-        unsent_ids.pop_front();
         busy = true;
       }
       outbox.reap();
@@ -259,6 +269,7 @@ RunSummary train_rank0(Job& job, Rig& rig, std::unique_ptr<learner::Learner> lea
         busy = true;
         if (from < 1 || from > tc.workers) continue;
         WorkerSlot& w = workers[static_cast<std::size_t>(from - 1)];
+        if (w.stopped) continue;  // a worker given up on that came back: its episodes ran elsewhere
         w.last_heard_s = steady_s();
         if (tag == kFailed) {
           w.stopped = true;
@@ -286,6 +297,7 @@ RunSummary train_rank0(Job& job, Rig& rig, std::unique_ptr<learner::Learner> lea
         p->arrived = true;
         p->from = from;
         p->result.swap(message);
+        p->episode = Bytes{};
       }
       // Back to the learner in id order (metrics first, as the RT side publishes them).
       while (!order.empty() && (order.front().dropped || order.front().arrived)) {
@@ -306,13 +318,25 @@ RunSummary train_rank0(Job& job, Rig& rig, std::unique_ptr<learner::Learner> lea
         order.pop_front();
         busy = true;
       }
+      // A worker with episodes that stays silent (hung, its host frozen or cut off) is given up
+      // on: its episodes go to the others, first in line (results are keyed by id, so the run is
+      // the same whoever runs them). With none left, the run stops.
       const double now = steady_s();
-      for (const WorkerSlot& w : workers)
-        if (!w.in_flight.empty() && now - w.last_heard_s > dist.worker_silence_s) {
-          char text[160];
-          std::snprintf(text, sizeof text, "worker rank %d sent nothing for %.0f s with %zu episode(s) to run", w.rank,
-                        now - w.last_heard_s, w.in_flight.size());
-          throw RunError(ErrorKind::kRun, text);
+      for (WorkerSlot& w : workers)
+        if (!w.stopped && !w.in_flight.empty() && now - w.last_heard_s > dist.worker_silence_s) {
+          char text[200];
+          std::snprintf(text, sizeof text,
+                        "worker rank %d sent nothing for %.0f s with %zu episode(s) to run: they go to the other "
+                        "workers",
+                        w.rank, now - w.last_heard_s, w.in_flight.size());
+          w.stopped = true;
+          ++lost_workers;
+          outbox.abandon(w.rank);
+          unsent.insert(unsent.begin(), w.in_flight.begin(), w.in_flight.end());
+          w.in_flight.clear();
+          run.note(text);
+          if (!options.quiet) std::fprintf(stderr, "lsps: %s\n", text);
+          if (lost_workers == tc.workers) throw RunError(ErrorKind::kRun, "every worker rank went silent");
         }
       if (!busy) idle();
     }
@@ -356,7 +380,8 @@ RunSummary train_rank0(Job& job, Rig& rig, std::unique_ptr<learner::Learner> lea
     reports_complete = waiting == 0 && outbox.drain(1.0);
     if (!reports_complete && failure.empty()) failure = "not every worker rank reported at the end";
   }
-  if (!reports_complete || stopped_by_request) job.leave_without_finalize();
+  // MPI_Finalize would wait for a rank that is gone or hung.
+  if (!reports_complete || stopped_by_request || lost_workers > 0) job.leave_without_finalize();
 
   if (!failure.empty()) run.note("run stopped: " + failure);
   if (stopped_by_request) {

@@ -68,6 +68,9 @@ struct RtSettings {
   bool lock_memory = false;          // mlockall (steady clock only)
   double bus_timeout_s = 0.5;        // silent-bus check at start, and the lockstep read deadline
   double read_budget_fraction = 0.5; // steady clock: a read's deadline is this fraction of the period
+  // Under mpirun: a worker rank with episodes that sends nothing this long is given up on (its
+  // episodes go to the other workers).
+  double worker_silence_s = 60.0;
 };
 
 struct ArmSettings {

@@ -41,7 +41,9 @@ struct DistributedTrain {
   bool worker = false;  // this rank serves episodes; rank 0 learns
   // Rank 0: send the settings text (ok false: there is no run). Workers: receive it; false: no run.
   std::function<bool(std::string& settings_text, bool ok)> share_settings;
-  std::function<RunSummary(run::Rig&, std::unique_ptr<learner::Learner>, const run::RunOptions&)> train;
+  std::function<RunSummary(run::Rig&, std::unique_ptr<learner::Learner>, const run::RunOptions&,
+                           double worker_silence_s)>
+      train;
   std::function<void(run::Rig&, const run::RunOptions&)> serve;
 };
 

@@ -13,7 +13,9 @@
 //
 // Faults: a worker whose drives stay faulted beyond the fault policy reports it and the run stops
 // (RunError, resumable folder). A worker that sends nothing for `worker_silence_s` while it has
-// episodes stops the run the same way, so a hung rank is never a hung run. A rank that dies is
+// episodes (hung, its host frozen or cut off) is given up on: its episodes go to the other workers
+// and the run goes on (it stops when none is left), so a hung rank is never a hung run; rank 0 then
+// leaves without MPI_Finalize, and mpirun reports the job's end as abnormal. A rank that dies is
 // mpirun's to handle: by default it ends the whole job (SIGTERM, then SIGKILL a second later); the
 // rollout log and the policy files are written record by record and atomically, so the folder
 // resumes (`mpirun -n K lsps train --resume DIR`) to the run it would have been.
@@ -60,7 +62,7 @@ bool share_text(const Job& job, std::string& text, bool ok = true);
 
 struct DistributedOptions {
   int episodes_per_worker = 2;      // in flight per worker: one running, one queued (never learner-late)
-  double worker_silence_s = 60.0;   // a worker with episodes that sends nothing this long stops the run
+  double worker_silence_s = 60.0;   // a worker with episodes that sends nothing this long is given up on
 };
 
 // What crossed the wire (also in summary.json's "workers" section).
