@@ -32,7 +32,10 @@ double steady_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-void idle() { std::this_thread::sleep_for(std::chrono::microseconds(50)); }
+// Nothing to do this turn. Each worker holds a queued episode besides the one running, so a pause
+// here delays no tick; it only keeps the relay loops of K processes from taking the cores that the
+// plants and RT loops need (on an oversubscribed host the wake-ups were what slowed the run).
+void idle() { std::this_thread::sleep_for(std::chrono::microseconds(500)); }
 
 // Non-blocking sends whose buffers live until MPI is done with them: a blocking send of a large
 // message waits for the receiver, which may itself be sending.
@@ -165,6 +168,11 @@ bool launched_by_mpirun() {
 }
 
 Job::Job(int* argc, char*** argv) {
+  // Our loops poll with MPI_Iprobe / MPI_Test and pause on their own when idle. OpenMPI's
+  // yield-when-idle (which mpirun turns on for an oversubscribed host) makes every such call give
+  // the core away as well; beside busy plants each call then waited for a time slice, and runs
+  // stalled for tens of seconds. Off, always: there is nothing for it to add here.
+  ::setenv("OMPI_MCA_mpi_yield_when_idle", "0", 1);
   int provided = 0;
   MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
   MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
