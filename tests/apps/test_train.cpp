@@ -17,6 +17,10 @@
 #include "lsps/learner/store/rollout_log.hpp"
 #include "lsps/learner/store/run_folder.hpp"
 #include "lsps/apps/train.hpp"
+#include "lsps/run/rollout_worker.hpp"
+
+#include <chrono>
+#include <thread>
 
 namespace fs = std::filesystem;
 using namespace lsps::apps;
@@ -458,4 +462,70 @@ TEST(Train, TheSteadyClockLoopReportsWakeUpLatency) {
   EXPECT_GE(sum.rt.latency_p999_us, sum.rt.latency_p99_us);
   // Wall time >= ticks × period (a steady clock cannot run faster than real time).
   EXPECT_GE(sum.wall_s, static_cast<double>(sum.rt.ticks) * 1e-3 * 0.99);
+}
+
+// run::RolloutWorker — the RT side without the learner, as an MPI worker rank (or any transport)
+// drives it: the episodes of a finished one-process run, sent again in reverse order to a fresh
+// worker on a fresh rig, come back with the very rewards, commands and metrics the run logged
+// (each episode depends on its parameters only), in the order submitted, with no RT allocation.
+TEST(RolloutWorker, RunsAnyEpisodeToTheRecordTheOneProcessRunLogged) {
+  const fs::path out = fresh_dir("worker");
+  Settings s = arm_settings(out);
+  s.run.iterations = 3;
+  TrainOptions o;
+  o.settings = s;
+  o.quiet = true;
+  train(o);
+  const RolloutLogScan log = scan_rollout_log(out / "rollouts.lsrl");
+  ASSERT_GE(log.episodes.size(), 40u);
+
+  Rig rig = make_rig(s);
+  lsps::run::RunOptions ro;
+  ro.backend_name = "sim";
+  lsps::run::RolloutWorker worker(rig, ro);
+  worker.start();
+  std::vector<std::size_t> sent;
+  for (std::size_t k = log.episodes.size(); k-- > 0;) sent.push_back(k);
+  std::size_t next = 0, back = 0;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (back < sent.size() && std::chrono::steady_clock::now() < give_up) {
+    while (next < sent.size()) {
+      lsps::run::RolloutWorker::EpisodeParams* slot = worker.claim();
+      if (slot == nullptr) break;
+      const LoggedEpisode& e = log.episodes[sent[next]];
+      ASSERT_TRUE(lsps::rt::ok(slot->resize({static_cast<int>(e.theta.rows()), static_cast<int>(e.theta.cols()),
+                                             static_cast<int>(e.latent_z.cols())})));
+      slot->theta = e.theta;
+      slot->latent_z = e.latent_z;
+      slot->noise_e = e.noise_e;
+      slot->episode_id = e.episode_id;
+      slot->policy_version = e.policy_version;
+      slot->evaluation = e.kind == EpisodeKind::kEvaluation;
+      ASSERT_TRUE(lsps::rt::ok(worker.submit()));
+      ++next;
+    }
+    const lsps::hal::EpisodeMetrics* m = nullptr;
+    while (const lsps::run::RolloutWorker::RolloutRecord* rec = worker.peek_finished(m)) {
+      const LoggedEpisode& e = log.episodes[sent[back]];
+      SCOPED_TRACE("episode " + std::to_string(e.episode_id));
+      EXPECT_EQ(rec->episode_id, e.episode_id);
+      ASSERT_TRUE(rec->completed);
+      ASSERT_EQ(rec->steps, e.rewards.size());
+      EXPECT_EQ(Eigen::VectorXd(rec->rewards.head(rec->steps)), e.rewards);
+      EXPECT_EQ(static_cast<double>(rec->terminal_reward), e.terminal_reward);
+      EXPECT_EQ(Eigen::MatrixXd(rec->q_cmd_rad.topRows(rec->steps)), e.q_cmd_rad);
+      ASSERT_NE(m, nullptr);
+      ASSERT_EQ(static_cast<std::size_t>(m->count), e.metrics.size());
+      for (int k = 0; k < m->count; ++k) EXPECT_EQ(m->values[k], e.metrics[static_cast<std::size_t>(k)].second);
+      worker.release_finished();
+      ++back;
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  EXPECT_EQ(back, sent.size());
+  EXPECT_EQ(worker.failure(), "");
+  const lsps::run::RtReport rt = worker.stop();
+  EXPECT_EQ(rt.episodes_completed, sent.size());
+  EXPECT_EQ(rt.rt_heap_allocations, 0u);
+  fs::remove_all(out);
 }
