@@ -11,7 +11,7 @@ stage() { printf '\n=== %s ===\n' "$*"; }
 stage "dev: Debug, ASan + UBSan"
 cmake --preset dev >/dev/null
 cmake --build --preset dev -j"$jobs"
-ctest --preset dev -j"$jobs" -LE 'vm|cross|mpi'
+ctest --preset dev -j"$jobs" -LE 'vm|cross'
 
 stage "tsan: lock-free channels and threads"
 cmake --preset tsan >/dev/null

@@ -19,8 +19,9 @@ if(TARGET lsps_sim_nao)
   add_dependencies(lsps_tsan_tests lsps_apps_nao_tests)
 endif()
 
-# One run over the ranks of an MPI job, for real: mpirun -n 3 --oversubscribe on localhost (only in the
-# release stage: OpenMPI's own allocations are not the sanitizers' business).
+# One run over the ranks of an MPI job, for real: mpirun -n 3 --oversubscribe on localhost, in the
+# dev stage (ASan + UBSan; leak checking off in the ranks: OpenMPI's own start-up allocations) and
+# the release stage.
 if(TARGET lsps_run_mpi)
   find_package(MPI COMPONENTS CXX REQUIRED)
   lsps_add_gtest(lsps_apps_mpi_tests SOURCES test_mpi.cpp LIBS lsps_apps

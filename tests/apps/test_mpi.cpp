@@ -36,6 +36,11 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
     ::setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
     // Loopback only, shared memory between the ranks: no network interface is needed.
     ::setenv("OMPI_MCA_btl", "self,vader", 1);
+    // Under ASan (the dev stage) address errors and UBSan stay on; leak checking is off in the
+    // ranks: OpenMPI keeps its start-up allocations to the end, and its frames (no frame pointers,
+    // components unloaded at exit) cannot be told apart from ours for a suppression.
+    const char* asan = std::getenv("ASAN_OPTIONS");
+    ::setenv("ASAN_OPTIONS", (std::string(asan != nullptr ? asan : "") + ":detect_leaks=0").c_str(), 1);
     std::vector<char*> argv;
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
