@@ -172,6 +172,16 @@ pid_t rank_pid(pid_t mpirun_pid, int rank) {
   return 0;
 }
 
+// The pid of rank `rank` once `run`'s rollout log holds `bytes` (mid-run; at most 120 s).
+pid_t rank_once_logged(pid_t mpirun_pid, int rank, const fs::path& run, std::uintmax_t bytes) {
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  std::error_code ec;
+  while ((!fs::exists(run / "rollouts.lsrl") || fs::file_size(run / "rollouts.lsrl", ec) < bytes) &&
+         std::chrono::steady_clock::now() < give_up)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  return rank_pid(mpirun_pid, rank);
+}
+
 struct Scratch {
   fs::path dir;
   explicit Scratch(const std::string& name)
@@ -235,13 +245,7 @@ TEST(MpiRun, AWorkerKilledMidRunEndsTheJobAndTheFolderResumesToTheUninterruptedR
   const fs::path victim = s.dir / "victim";
   const pid_t job = spawn(mpirun(3, arm_args(victim, iterations)), s.dir / "victim.log");
   // Kill worker rank 1 once a fifth of the run is logged.
-  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  std::error_code ec;
-  const auto fifth = fs::file_size(s.dir / "reference" / "rollouts.lsrl") / 5;
-  while ((!fs::exists(victim / "rollouts.lsrl") || fs::file_size(victim / "rollouts.lsrl", ec) < fifth) &&
-         std::chrono::steady_clock::now() < give_up)
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  const pid_t worker = rank_pid(job, 1);
+  const pid_t worker = rank_once_logged(job, 1, victim, fs::file_size(s.dir / "reference" / "rollouts.lsrl") / 5);
   ASSERT_GT(worker, 0) << "no rank 1 among mpirun's children";
   ASSERT_EQ(::kill(worker, SIGKILL), 0);
   const auto t_kill = std::chrono::steady_clock::now();
@@ -278,13 +282,7 @@ TEST(MpiRun, AHungWorkersEpisodesGoToTheOthersAndTheRunIsTheSame) {
   args.insert(args.end(), {"--set", "rt.worker_silence_s=2"});
   const pid_t job = spawn(mpirun(3, args), s.dir / "hung.log");
   // Freeze worker rank 1 (SIGSTOP: a hung process, a frozen host) once a fifth of the run is logged.
-  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  std::error_code ec;
-  const auto fifth = fs::file_size(s.dir / "reference" / "rollouts.lsrl") / 5;
-  while ((!fs::exists(run / "rollouts.lsrl") || fs::file_size(run / "rollouts.lsrl", ec) < fifth) &&
-         std::chrono::steady_clock::now() < give_up)
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  const pid_t worker = rank_pid(job, 1);
+  const pid_t worker = rank_once_logged(job, 1, run, fs::file_size(s.dir / "reference" / "rollouts.lsrl") / 5);
   ASSERT_GT(worker, 0) << "no rank 1 among mpirun's children";
   ASSERT_EQ(::kill(worker, SIGSTOP), 0);
   const int code = wait_exit(job, std::chrono::seconds(120));
