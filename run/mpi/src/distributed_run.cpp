@@ -183,11 +183,6 @@ Job::~Job() {
   if (finalize_) MPI_Finalize();
 }
 
-void Job::abort_job(int code) {
-  MPI_Abort(MPI_COMM_WORLD, code);
-  std::_Exit(code);
-}
-
 bool share_text(const Job& job, std::string& text, bool ok) {
   long long n = (job.rank() == 0 && ok) ? static_cast<long long>(text.size()) : -1;
   MPI_Bcast(&n, 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
@@ -418,7 +413,6 @@ RunSummary train_rank0(Job& job, Rig& rig, std::unique_ptr<learner::Learner> lea
 }
 
 RtReport serve_episodes(Job& job, Rig& rig, const RunOptions& options) {
-  (void)job;
   Outbox outbox;
   RolloutWorker worker(rig, options);
   try {
@@ -440,7 +434,7 @@ RtReport serve_episodes(Job& job, Rig& rig, const RunOptions& options) {
       if (tag == kStop) stopping = true;
       if (tag == kEpisode) queued.push_back(std::move(message));
     }
-    while (!queued.empty()) {
+    while (!stopping && !queued.empty()) {
       RolloutWorker::EpisodeParams* slot = worker.claim();
       if (slot == nullptr) break;
       std::string why;

@@ -47,8 +47,6 @@ class Job {
   // The job is ending abnormally (a signal from mpirun, a silent rank): MPI_Finalize would wait for
   // ranks that will never come.
   void leave_without_finalize() { finalize_ = false; }
-  // Ends every rank of the job (MPI_Abort) with `code`.
-  [[noreturn]] void abort_job(int code);
 
  private:
   int rank_ = 0, size_ = 1;
