@@ -52,6 +52,16 @@ RunSummary train(Rig& rig, std::unique_ptr<learner::Learner> learner, const RunO
   // The RT loop, restarted after each re-activation of faulted drives (this thread is not RT).
   const std::string fault_error = supervise_rt_loop(options, *rig.bus, run.control_step(), stop, abort, rt_report);
   learner_thread.join();
+  // The RT side gave up on faulted drives: episodes that completed before are still in the channel;
+  // they are logged (nothing that ran is lost), then the run stops.
+  if (!fault_error.empty() && learner_error.empty()) {
+    try {
+      while (run.learner_poll()) {
+      }
+    } catch (const std::exception& e) {
+      learner_error = e.what();
+    }
+  }
 
   if (!fault_error.empty()) run.note("run stopped: " + fault_error);
   if (!learner_error.empty()) run.note("run stopped: " + learner_error);

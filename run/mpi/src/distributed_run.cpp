@@ -232,6 +232,31 @@ RunSummary train_rank0(Job& job, Rig& rig, std::unique_ptr<learner::Learner> lea
     return nullptr;
   };
 
+  // Back to the learner in id order (metrics first, as the RT side publishes them), as far as the
+  // results have arrived. Returns true when it handed any back.
+  auto deliver = [&]() -> bool {
+    bool moved = false;
+    while (!order.empty() && (order.front().dropped || order.front().arrived)) {
+      Pending& p = order.front();
+      if (p.dropped) {
+        order.pop_front();
+        continue;
+      }
+      hal::EpisodeMetrics* m = remote.metrics.try_claim();
+      rt::RolloutRecord<Cap>* rec = remote.rollouts.try_claim();
+      if (m == nullptr || rec == nullptr) break;  // the learner drains them first
+      bool has_metrics = false;
+      std::string why;
+      if (!decode_result(p.result.data(), p.result.size(), *rec, *m, has_metrics, why))
+        throw RunError(ErrorKind::kRun, "worker rank " + std::to_string(p.from) + " sent a malformed result: " + why);
+      if (has_metrics) remote.metrics.publish();
+      remote.rollouts.publish();
+      order.pop_front();
+      moved = true;
+    }
+    return moved;
+  };
+
   try {
     while (!run.done()) {
       if (options.stop_request != nullptr && options.stop_request->load()) {
@@ -302,25 +327,7 @@ RunSummary train_rank0(Job& job, Rig& rig, std::unique_ptr<learner::Learner> lea
         p->result.swap(message);
         p->episode = Bytes{};
       }
-      // Back to the learner in id order (metrics first, as the RT side publishes them).
-      while (!order.empty() && (order.front().dropped || order.front().arrived)) {
-        Pending& p = order.front();
-        if (p.dropped) {
-          order.pop_front();
-          continue;
-        }
-        hal::EpisodeMetrics* m = remote.metrics.try_claim();
-        rt::RolloutRecord<Cap>* rec = remote.rollouts.try_claim();
-        if (m == nullptr || rec == nullptr) break;  // the learner drains them first
-        bool has_metrics = false;
-        std::string why;
-        if (!decode_result(p.result.data(), p.result.size(), *rec, *m, has_metrics, why))
-          throw RunError(ErrorKind::kRun, "worker rank " + std::to_string(p.from) + " sent a malformed result: " + why);
-        if (has_metrics) remote.metrics.publish();
-        remote.rollouts.publish();
-        order.pop_front();
-        busy = true;
-      }
+      if (deliver()) busy = true;
       // A worker with episodes that stays silent (hung, its host frozen or cut off) is given up
       // on: its episodes go to the others, first in line (results are keyed by id, so the run is
       // the same whoever runs them). With none left, the run stops.
@@ -345,6 +352,13 @@ RunSummary train_rank0(Job& job, Rig& rig, std::unique_ptr<learner::Learner> lea
     }
   } catch (const RunError& e) {
     failure = e.what();
+    // A worker failed: what had come back before it is logged all the same (nothing that ran is
+    // lost; the resume runs the rest).
+    try {
+      for (int rounds = 0; rounds < 1000 && (deliver() || run.learner_poll()); ++rounds) {
+      }
+    } catch (const std::exception&) {
+    }
   }
 
   // The end: every worker is told to stop and sends its RT report (a failed one sent its reason
