@@ -68,12 +68,7 @@ void RolloutWorker::start() {
   const std::string hint = s.opt.bus_hint.empty() ? "on the " + s.opt.backend_name + " bus" : s.opt.bus_hint;
   auto now = std::make_unique<hal::JointState>();
   require_live_bus(*s.rig.bus, s.opt.loop.bus_timeout_s, hint, *now);
-  const int d = s.rig.model->size.joints;
-  hal::JointVector q0(d);
-  for (int j = 0; j < d; ++j) q0(j) = now->position_rad[static_cast<std::size_t>(j)];
-  if (const rt::Status st = s.exec->init(*s.rig.model, *s.params, *s.rollouts, q0); !rt::ok(st))
-    throw RunError(ErrorKind::kBackend, std::string("cannot start the executor: ") + rt::to_string(st) +
-                                            " (is the robot's posture inside the joint limits?)");
+  start_executor(*s.exec, *s.rig.model, *s.params, *s.rollouts, *now);
   s.supervisor = std::thread([&s] {
     std::string why;
     try {

@@ -7,8 +7,10 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include "lsps/alloc_probe.hpp"
+#include "lsps/run/error.hpp"
 #include "lsps/hal/clock.hpp"
 #include "lsps/rt/clock.hpp"
 #include "lsps/rt/periodic_loop.hpp"
@@ -57,6 +59,20 @@ RtExit loop_with(Clock& clock, const LoopOptions& cfg, std::int64_t period_ns, h
 }
 
 }  // namespace
+
+void start_executor(hal::RunExecutor& exec, const rt::ExecutorModel<hal::RunCapacity>& model,
+                    hal::RunExecutor::ParamsChannel& params, hal::RunExecutor::RolloutChannel& rollouts,
+                    const hal::JointState& now) {
+  const int d = model.size.joints;
+  if (now.joints != d)
+    throw RunError(ErrorKind::kBackend, "the bus reports " + std::to_string(now.joints) + " joints, the task has " +
+                                            std::to_string(d));
+  hal::JointVector q0(d);
+  for (int j = 0; j < d; ++j) q0(j) = now.position_rad[static_cast<std::size_t>(j)];
+  if (const rt::Status st = exec.init(model, params, rollouts, q0); !rt::ok(st))
+    throw RunError(ErrorKind::kBackend, std::string("cannot start the executor: ") + rt::to_string(st) +
+                                            " (is the robot's posture inside the joint limits?)");
+}
 
 void fill_counters(const hal::ControlStep& step, RtReport& report) noexcept {
   const rt::ExecutorCounters& c = step.executor().counters();

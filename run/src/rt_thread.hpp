@@ -45,6 +45,13 @@ class DeactivateOnExit {
   bool done_ = false;
 };
 
+// Starts `exec` on `model` and its channels from the posture a bus read returned (`now`). Throws
+// RunError (kBackend) when the joint count differs or the posture is outside the limits / not finite.
+// Run::start and RolloutWorker::start both begin here.
+void start_executor(hal::RunExecutor& exec, const rt::ExecutorModel<hal::RunCapacity>& model,
+                    hal::RunExecutor::ParamsChannel& params, hal::RunExecutor::RolloutChannel& rollouts,
+                    const hal::JointState& now);
+
 // The executor's and the step's counters into `report` (also for a step-wise run).
 void fill_counters(const hal::ControlStep& step, RtReport& report) noexcept;
 

@@ -274,20 +274,8 @@ Run::~Run() = default;
 
 void Run::start(const hal::JointState& now) {
   State& s = *s_;
-  const int d = s.rig.model->size.joints;
-  if (now.joints != d)
-    throw RunError(ErrorKind::kBackend, "the bus reports " + std::to_string(now.joints) + " joints, the task has " +
-                                            std::to_string(d));
-  hal::JointVector q0(d);
-  for (int j = 0; j < d; ++j) q0(j) = now.position_rad[static_cast<std::size_t>(j)];
-  if (const rt::Status st = s.exec->init(*s.rig.model, *s.params, *s.rollouts, q0); !rt::ok(st))
-    throw RunError(ErrorKind::kBackend, std::string("cannot start the executor: ") + rt::to_string(st) +
-                                            " (is the robot's posture inside the joint limits?)");
-  s.t0 = steady_s();
-  s.samples_before = s.session->counters().samples_used;
-  s.started = true;
-  // The first episodes, before the RT side's first tick.
-  learner_poll();
+  start_executor(*s.exec, *s.rig.model, *s.params, *s.rollouts, now);
+  start_remote();  // the rest is what a run without a local executor does too
 }
 
 void Run::start_remote() {
@@ -295,6 +283,7 @@ void Run::start_remote() {
   s.t0 = steady_s();
   s.samples_before = s.session->counters().samples_used;
   s.started = true;
+  // The first episodes, before the RT side's first tick.
   learner_poll();
 }
 
