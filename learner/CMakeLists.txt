@@ -18,16 +18,18 @@ target_include_directories(lsps_learner PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(lsps_learner PUBLIC lsps::rt Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:lsps_warnings>)
 target_compile_features(lsps_learner PUBLIC cxx_std_17)
-# CMA-ES's eigendecomposition through LAPACK (Debian: liblapacke-dev, and libopenblas-serial-dev
-# as the LAPACK behind it), where the build has it; Eigen's solver otherwise (the cross builds).
+# CMA-ES's eigendecomposition through LAPACK and its large products through BLAS (Debian:
+# liblapacke-dev, with libopenblas0-pthread as the LAPACK and BLAS behind them), where the build has
+# them; Eigen's solver and products otherwise (the cross builds).
 option(LSPS_USE_LAPACKE "CMA-ES eigendecomposition with LAPACK's dsyevd (LAPACKE)" ON)
 if(LSPS_USE_LAPACKE AND NOT CMAKE_CROSSCOMPILING)
   find_path(LSPS_LAPACKE_INCLUDE lapacke.h)
   find_library(LSPS_LAPACKE_LIBRARY lapacke)
   find_library(LSPS_LAPACK_LIBRARY lapack)
-  if(LSPS_LAPACKE_INCLUDE AND LSPS_LAPACKE_LIBRARY AND LSPS_LAPACK_LIBRARY)
+  find_library(LSPS_BLAS_LIBRARY blas)
+  if(LSPS_LAPACKE_INCLUDE AND LSPS_LAPACKE_LIBRARY AND LSPS_LAPACK_LIBRARY AND LSPS_BLAS_LIBRARY)
     # Plain library names (not paths), so that the installed package's targets name them too.
-    target_link_libraries(lsps_learner PRIVATE lapacke lapack ${CMAKE_DL_LIBS})
+    target_link_libraries(lsps_learner PRIVATE lapacke lapack blas ${CMAKE_DL_LIBS})
     target_compile_definitions(lsps_learner PRIVATE LSPS_HAVE_LAPACKE=1)
   else()
     message(STATUS "lsps: no LAPACKE: CMA-ES uses Eigen's eigensolver")

@@ -49,6 +49,7 @@ std::vector<Field> fields(Settings& s) {
       {"learner", "em_iterations", &s.learner.em_iterations, "inner EM sweeps per update (PePPcEr)"},
       {"learner", "residual_mean", &s.learner.residual_mean, "new (= updated) | old (= sampling): mean of the W/variance residuals (M after eq. 19, or the sampling M)"},
       {"learner", "guard_fraction", &s.learner.guard_fraction, "back to the best evaluated policy when an evaluation returns < this x the best (0 = off)"},
+      {"learner", "exploration_rate", &s.learner.exploration_rate, "learning rate of each joint's exploration variance, in (0, 1]: v = v_old^(1-rate) v_EM^rate (1 = the paper's EM)"},
       {"learner", "mean_ridge", &s.learner.mean_ridge, "eq. 19 ridge / (tr/P) (0 = only if ill-conditioned)"},
       {"learner", "ard", &s.learner.ard, "PePPcEr: ARD prior prunes latent directions (start at policy.latent = n_max)"},
       {"learner", "ard_prune", &s.learner.ard_prune, "ARD: prune when alpha_k * mean variance exceeds this"},
@@ -275,6 +276,12 @@ void validate(const Settings& s) {
               a == "power-adaptive-joint",
           "setting learner.guard_fraction > 0 needs run.algorithm peppcer, peppcer-diag, power or "
           "power-adaptive-joint (" + s.run.algorithm + " has no guard)");
+  require(s.learner.exploration_rate > 0.0 && s.learner.exploration_rate <= 1.0,
+          "setting learner.exploration_rate must be in (0, 1]");
+  require(s.learner.exploration_rate == 1.0 || a == "peppcer" || a == "peppcer-diag" || a == "power" ||
+              a == "power-adaptive-joint",
+          "setting learner.exploration_rate < 1 needs run.algorithm peppcer, peppcer-diag, power or "
+          "power-adaptive-joint (" + s.run.algorithm + " does not use it)");
   require(s.learner.mean_ridge >= 0.0 && std::isfinite(s.learner.mean_ridge),
           "setting learner.mean_ridge must be >= 0");
   require(s.learner.ard_prune > 1.0 && std::isfinite(s.learner.ard_prune), "setting learner.ard_prune must be > 1");

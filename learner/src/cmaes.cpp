@@ -1,5 +1,7 @@
 #include "lsps/learner/cmaes.hpp"
 
+#include "blas_products.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -13,6 +15,12 @@
 #include <lapacke.h>
 
 #include <mutex>
+
+// The Fortran BLAS entry point (every BLAS has it; Debian's OpenBLAS is the libblas.so.3 behind
+// LAPACK), declared here rather than through a cblas.h that only some BLAS packages install.
+extern "C" void dgemm_(const char* transa, const char* transb, const int* m, const int* n, const int* k,
+                       const double* alpha, const double* a, const int* lda, const double* b, const int* ldb,
+                       const double* beta, double* c, const int* ldc);
 #endif
 
 namespace lsps::learner {
@@ -41,18 +49,69 @@ void use_one_blas_thread() {
   (void)done;
 }
 
-// One LAPACK call at a time in the process. Debian's serial OpenBLAS (the liblapack alternative we
-// install) keeps shared work buffers and is not safe for concurrent calls: two seeds of
+#endif
+
+}  // namespace
+
+namespace detail {
+
+#if LSPS_HAVE_LAPACKE
+// Whether LAPACK (and BLAS) calls must take turns. Debian's serial OpenBLAS (libopenblas0-serial)
+// keeps shared work buffers without locks and is not safe for concurrent calls: two seeds of
 // lsps-experiment decomposing at once on two threads gave results that changed from run to run
-// (tests/learner/test_cmaes.cpp, ConcurrentRunsOnTwoThreadsGiveWhatEachGivesAlone). Learner side
-// only: a lock is fine here.
+// (tests/learner/test_cmaes.cpp, ConcurrentRunsOnTwoThreadsGiveWhatEachGivesAlone), so with it the
+// calls are serialised, and two experiment threads then wait for each other. Its pthread build
+// (libopenblas0-pthread, the one scripts/packages.txt installs, told to use one thread here) locks
+// its buffers, so calls from several threads may overlap; openblas_get_parallel() says which build
+// is loaded (0: sequential). A LAPACK that is not OpenBLAS is taken as serial too.
+bool lapack_calls_must_take_turns() {
+  static const bool serial = [] {
+    use_one_blas_thread();
+    using GetParallel = int (*)();
+    if (void* f = ::dlsym(RTLD_DEFAULT, "openblas_get_parallel")) return reinterpret_cast<GetParallel>(f)() == 0;
+    return true;
+  }();
+  return serial;
+}
+
 std::mutex& lapack_mutex() {
   static std::mutex m;
   return m;
 }
+void lock_lapack() { lapack_mutex().lock(); }
+void unlock_lapack() { lapack_mutex().unlock(); }
+#else
+bool lapack_calls_must_take_turns() { return false; }
+void lock_lapack() {}
+void unlock_lapack() {}
 #endif
 
-}  // namespace
+void gemm(double alpha, const Eigen::MatrixXd& a, bool transpose_a, const Eigen::MatrixXd& b, bool transpose_b,
+          double beta, Eigen::MatrixXd& c) {
+  const Eigen::Index m = transpose_a ? a.cols() : a.rows(), k = transpose_a ? a.rows() : a.cols();
+  const Eigen::Index n = transpose_b ? b.rows() : b.cols();
+  if (beta == 0.0) c.resize(m, n);
+#if LSPS_HAVE_LAPACKE
+  if (m > 0 && n > 0 && k > 0) {
+    const int mi = static_cast<int>(m), ni = static_cast<int>(n), ki = static_cast<int>(k);
+    const int lda = static_cast<int>(std::max<Eigen::Index>(1, a.rows()));
+    const int ldb = static_cast<int>(std::max<Eigen::Index>(1, b.rows()));
+    const int ldc = static_cast<int>(std::max<Eigen::Index>(1, c.rows()));
+    const char ta = transpose_a ? 'T' : 'N', tb = transpose_b ? 'T' : 'N';
+    lapack_call([&] { dgemm_(&ta, &tb, &mi, &ni, &ki, &alpha, a.data(), &lda, b.data(), &ldb, &beta, c.data(), &ldc); });
+    return;
+  }
+#endif
+  Eigen::MatrixXd product;
+  if (transpose_a && transpose_b) product.noalias() = a.transpose() * b.transpose();
+  else if (transpose_a) product.noalias() = a.transpose() * b;
+  else if (transpose_b) product.noalias() = a * b.transpose();
+  else product.noalias() = a * b;
+  if (beta == 0.0) c = alpha * product;
+  else c = beta * c + alpha * product;
+}
+
+}  // namespace detail
 
 Cmaes::Cmaes(Eigen::VectorXd mean0, CmaesOptions options)
     : options_(options), mean_(std::move(mean0)), sigma_(options.sigma0) {
@@ -119,7 +178,11 @@ Eigen::MatrixXd Cmaes::ask(rt::Rng& rng) const {
   for (Eigen::Index k = 0; k < lambda_; ++k)
     for (Eigen::Index i = 0; i < n; ++i) z(i, k) = rng.normal();
   Eigen::MatrixXd y = d_.asDiagonal() * z;  // D z
-  if (!options_.separable) y = b_ * y;      // B D z
+  if (!options_.separable) {
+    Eigen::MatrixXd bdz;
+    detail::gemm(sigma_, b_, false, y, false, 0.0, bdz);  // σ B D z
+    return bdz.colwise() + mean_;
+  }
   return (sigma_ * y).colwise() + mean_;
 }
 
@@ -159,7 +222,14 @@ Result Cmaes::tell(const Eigen::MatrixXd& x, const Eigen::VectorXd& fitness) {
   // shrink C more than a short one).
   Eigen::VectorXd w_circ = weights_;
   if (weights_.tail(lambda_ - mu_).minCoeff() < 0.0) {
-    const Eigen::MatrixXd z = c_inv_sqrt(y.rightCols(lambda_ - mu_));
+    // ‖C^{-1/2} y‖ = ‖B D⁻¹ Bᵀ y‖ = ‖D⁻¹ Bᵀ y‖ (B orthogonal): one product instead of two.
+    Eigen::MatrixXd z;
+    if (options_.separable) {
+      z = c_inv_sqrt(y.rightCols(lambda_ - mu_));
+    } else {
+      detail::gemm(1.0, b_, true, Eigen::MatrixXd(y.rightCols(lambda_ - mu_)), false, 0.0, z);
+      z = d_.cwiseInverse().asDiagonal() * z;
+    }
     for (int i = mu_; i < lambda_; ++i)
       if (weights_(i) < 0.0) {
         const double len2 = z.col(i - mu_).squaredNorm();
@@ -179,7 +249,8 @@ Result Cmaes::tell(const Eigen::MatrixXd& x, const Eigen::VectorXd& fitness) {
   } else {
     Eigen::MatrixXd c = decay * c_;
     c.noalias() += c1_ * pc * pc.transpose();
-    c.noalias() += cmu_ * (y * w_circ.asDiagonal() * y.transpose());
+    const Eigen::MatrixXd y_weighted = y * w_circ.asDiagonal();
+    detail::gemm(cmu_, y_weighted, false, y, true, 1.0, c);  // + cμ Σ w°_i y_i y_iᵀ
     if (!c.allFinite()) return Result::failure("CMA-ES tell: covariance not finite");
     c_ = std::move(c);
   }
@@ -207,15 +278,11 @@ void Cmaes::decompose() {
   // failed decomposition keeps the last B, D (the next lazy update tries again).
 #if LSPS_HAVE_LAPACKE
   if (options_.eigensolver == Eigensolver::kLapack) {
-    use_one_blas_thread();
     const auto n = static_cast<lapack_int>(c_.rows());
     Eigen::MatrixXd vectors = c_;  // dsyevd overwrites it with the eigenvectors (column-major)
     Eigen::VectorXd values(c_.rows());
     lapack_int info = 0;
-    {
-      const std::lock_guard<std::mutex> one_at_a_time(lapack_mutex());
-      info = LAPACKE_dsyevd(LAPACK_COL_MAJOR, 'V', 'L', n, vectors.data(), n, values.data());
-    }
+    detail::lapack_call([&] { info = LAPACKE_dsyevd(LAPACK_COL_MAJOR, 'V', 'L', n, vectors.data(), n, values.data()); });
     if (info == 0 && vectors.allFinite() && values.allFinite()) {
       b_ = std::move(vectors);
       d_ = values.cwiseMax(1e-300).cwiseSqrt();

@@ -26,11 +26,32 @@ RewardWeightedLearner::RewardWeightedLearner(Eigen::MatrixXd features, LatentPol
   if (options_.rollouts_per_update < 1) throw std::invalid_argument("rollouts_per_update must be >= 1");
   if (!(options_.guard_fraction >= 0.0 && options_.guard_fraction <= 1.0))
     throw std::invalid_argument("guard_fraction must be in [0, 1]");
+  if (!(options_.exploration_rate > 0.0 && options_.exploration_rate <= 1.0))
+    throw std::invalid_argument("exploration_rate must be in (0, 1]");
   const rt::PolicySize size{policy_.joints(), policy_.features(), policy_.latent()};
   if (const rt::Status st = rt::check_size<Cap>(size); !rt::ok(st))
     throw std::invalid_argument(std::string("policy size: ") + rt::to_string(st));
   limit_variance(policy_.variance);
   refresh_rt_policy();
+}
+
+Eigen::VectorXd total_exploration_variance(const Eigen::MatrixXd& projection, const Eigen::VectorXd& variance) {
+  Eigen::VectorXd v = variance;
+  if (projection.cols() > 0) v += projection.rowwise().squaredNorm();
+  return v;
+}
+
+void damp_exploration(const Eigen::VectorXd& old_total_variance, double rate, Eigen::MatrixXd& projection,
+                      Eigen::VectorXd& variance) {
+  if (rate >= 1.0) return;
+  const Eigen::VectorXd em_total = total_exploration_variance(projection, variance);
+  for (Eigen::Index j = 0; j < variance.size(); ++j) {
+    // A joint whose estimate is 0 (all weight on one rollout at the mean) is left to the floor.
+    if (!(em_total(j) > 0.0) || !(old_total_variance(j) > 0.0)) continue;
+    const double f = std::pow(old_total_variance(j) / em_total(j), 1.0 - rate);
+    variance(j) *= f;
+    if (projection.cols() > 0) projection.row(j) *= std::sqrt(f);
+  }
 }
 
 void RewardWeightedLearner::limit_variance(Eigen::VectorXd& v) const {
@@ -122,8 +143,11 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
   }
   LatentPolicy next;
   // A rejected policy (guard): this update starts from the best evaluated one instead.
-  Result stepped = step(data, restore_pending_ ? best_policy_ : policy_, next);
+  const LatentPolicy& from = restore_pending_ ? best_policy_ : policy_;
+  Result stepped = step(data, from, next);
   if (stepped) {
+    damp_exploration(total_exploration_variance(from.projection, from.variance), options_.exploration_rate,
+                     next.projection, next.variance);
     limit_variance(next.variance);
     stepped = validate(next);
   }

@@ -299,6 +299,57 @@ TEST(Learners, GuardStartsTheNextUpdateFromTheBestEvaluatedPolicyWhenAnEvaluatio
   EXPECT_THROW(Peppcer(phi, start, o), std::invalid_argument);
 }
 
+// exploration_rate η: the same batch through an undamped learner (η = 1, the paper's EM) gives the
+// EM's candidate; the damped learner's policy must be that candidate with each joint's total
+// variance v = ψ + ‖W_j‖² moved geometrically, v = v_old^(1−η) v_EM^η, and the EM's shape kept
+// (ψ_j / ‖W_j‖² and W_j's direction), the mean untouched. Checked by the closed form per joint.
+TEST(Learners, ExplorationRateMovesEachJointsExplorationVarianceGeometricallyAndKeepsTheEmShape) {
+  const Eigen::MatrixXd phi = features(5, 10);
+  rt::Rng init(6);
+  const Toy toy{phi, random_matrix(init, 4, 5)};
+  PeppcerOptions o = peppcer_options();
+  o.common.rollouts_per_update = 10;
+  const LatentPolicy start = random_initial_policy(Eigen::MatrixXd::Zero(4, 5), 2, 0.05, 0.2, 7);
+  for (const double eta : {0.25, 0.5}) {
+    Peppcer paper(phi, start, o);
+    PeppcerOptions damped_options = o;
+    damped_options.common.exploration_rate = eta;
+    Peppcer damped(phi, start, damped_options);
+    rt::Rng rng(9);
+    const RolloutBatch batch = batch_of(paper, toy, rng, 10);
+    ASSERT_TRUE(paper.update(batch).ok);
+    ASSERT_TRUE(damped.update(batch).ok);
+    const LatentPolicy& em = paper.policy();
+    const LatentPolicy& got = damped.policy();
+    EXPECT_EQ(got.mean, em.mean);
+    bool any_moved = false;
+    for (Eigen::Index j = 0; j < 4; ++j) {
+      const double v_old = start.variance(j) + start.projection.row(j).squaredNorm();
+      const double v_em = em.variance(j) + em.projection.row(j).squaredNorm();
+      const double v_got = got.variance(j) + got.projection.row(j).squaredNorm();
+      EXPECT_NEAR(std::log(v_got), (1.0 - eta) * std::log(v_old) + eta * std::log(v_em), 1e-12) << "joint " << j;
+      EXPECT_NEAR(got.variance(j) / v_got, em.variance(j) / v_em, 1e-12);
+      const Eigen::RowVectorXd dir_em = em.projection.row(j).normalized();
+      EXPECT_NEAR((got.projection.row(j).normalized() - dir_em).norm(), 0.0, 1e-12);
+      if (std::abs(std::log(v_got / v_em)) > 1e-3) any_moved = true;
+    }
+    EXPECT_TRUE(any_moved) << "the EM's estimate should differ from the start on this batch";
+  }
+  // η = 1 is the paper's update, bit for bit; outside (0, 1] is refused.
+  PeppcerOptions one = o;
+  one.common.exploration_rate = 1.0;
+  Peppcer a(phi, start, o), b(phi, start, one);
+  rt::Rng r1(3), r2(3);
+  ASSERT_TRUE(a.update(batch_of(a, toy, r1, 10)).ok);
+  ASSERT_TRUE(b.update(batch_of(b, toy, r2, 10)).ok);
+  EXPECT_EQ(a.policy().variance, b.policy().variance);
+  EXPECT_EQ(a.policy().projection, b.policy().projection);
+  for (const double bad : {0.0, -0.1, 1.5, std::nan("")}) {
+    one.common.exploration_rate = bad;
+    EXPECT_THROW(Peppcer(phi, start, one), std::invalid_argument) << bad;
+  }
+}
+
 TEST(Learners, PpcaInitialisationRecoversAKnownModel) {
   const int d = 6, p = 5, t = 40, n = 2, demos = 400;
   const Eigen::MatrixXd phi = features(p, t);

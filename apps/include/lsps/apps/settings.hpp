@@ -47,6 +47,9 @@ struct LearnerSettings {
   // learner back to that best policy (counted, logged in events.log); peppcer, peppcer-diag, power and
   // power-adaptive-joint only (validate() refuses it for the others, which have no guard).
   double guard_fraction = 0.0;
+  // Learning rate of the exploration's size (1 = the paper's EM; learner/README.md): the same
+  // learners as the guard.
+  double exploration_rate = 1.0;
   // Conventions that change results (learner/README.md). residual_mean: the mean the W/σ² steps'
   // residuals a − Mφ use — "updated" (M_new of eq. 19: the ECM order, monotone) or "sampling"
   // (M_old, the mean the batch was drawn around: Algorithm 1 as printed, PoWER's ε).

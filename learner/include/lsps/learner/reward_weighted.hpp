@@ -34,7 +34,24 @@ struct RewardWeightedOptions {
   // step (weights on rollouts whose average falls: balance is a narrow ridge) then costs one batch
   // instead of the rest of the run.
   double guard_fraction = 0.0;
+  // Learning rate of the exploration's size, η in (0, 1] (1 = the paper's EM, which replaces it
+  // with each update's estimate). Below 1, each joint's total exploration variance
+  // v_j = ψ_j + Σ_k W_jk² moves only part of the way, geometrically: v_new = v_old^(1−η) v_EM^η,
+  // with the EM's W row and ψ_j scaled together (the shape the EM found is kept). Why: from a
+  // posture that is a local optimum (StandInit), the best few rollouts of a batch are the ones
+  // that strayed least, so the EM's estimate shrinks the exploration by ~0.8 per update before
+  // any rollout has found the task's reward (CMA-ES damps its covariance step, c_μ < 1, for the
+  // same reason).
+  double exploration_rate = 1.0;
 };
+
+// The damped exploration step of RewardWeightedOptions::exploration_rate on one candidate: scales
+// row j of `projection` by √f_j and variance(j) by f_j, f_j = (v_old,j / v_EM,j)^(1−η), where v is
+// ψ + the row's squared norm of W (projection may have 0 columns: PoWER). η = 1 changes nothing.
+void damp_exploration(const Eigen::VectorXd& old_total_variance, double rate, Eigen::MatrixXd& projection,
+                      Eigen::VectorXd& variance);
+// ψ_j + Σ_k W_jk²: the exploration variance of joint j per unit feature (diag(W Wᵀ + Ψ)).
+Eigen::VectorXd total_exploration_variance(const Eigen::MatrixXd& projection, const Eigen::VectorXd& variance);
 
 class RewardWeightedLearner : public Learner {
  public:

@@ -228,8 +228,12 @@ class Executor {
     // The joints are independent and the arrays do not overlap: vectorise (-fopenmp-simd, which
     // lsps::rt carries in its usage requirements; the pass is correct without it, only slower).
     // Each joint's interventions go to a flag word (a reduction inside the vector loop costs more
-    // than the loop); the flags are summed after it.
-    std::uint32_t* flags = flags_;
+    // than the loop); the flags are summed after it. Written so that GCC vectorises it for baseline
+    // x86-64 (SSE2) too: the clamps are the selects std::max/std::min make, spelled out (its
+    // if-conversion gave up on the reference-returning calls: "control flow in loop"), and the
+    // flag word is a Scalar of the doubles' width (an integer word beside doubles left SSE2
+    // without a vector type): counts below 256 in three fields, so the sum is exact in a float too.
+    Scalar* flags = flags_;
 #if defined(_OPENMP) || defined(LSPS_RT_OPENMP_SIMD)
 #pragma omp simd
 #endif
@@ -241,16 +245,19 @@ class Executor {
       target = finite ? target : previous;
       const Scalar lower = previous - max_step[j];
       const Scalar upper = previous + max_step[j];
-      const Scalar rate_limited = std::min(std::max(target, lower), upper);
-      const Scalar limited = std::min(std::max(rate_limited, pos_min[j]), pos_max[j]);
-      flags[j] = static_cast<std::uint32_t>(!finite) | (static_cast<std::uint32_t>(rate_limited != target) << 8) |
-                 (static_cast<std::uint32_t>(limited != rate_limited) << 16);
+      Scalar rate_limited = target < lower ? lower : target;  // std::max(target, lower)
+      rate_limited = upper < rate_limited ? upper : rate_limited;  // std::min(·, upper)
+      Scalar limited = rate_limited < pos_min[j] ? pos_min[j] : rate_limited;
+      limited = pos_max[j] < limited ? pos_max[j] : limited;
+      flags[j] = (finite ? Scalar(0) : Scalar(1)) + (rate_limited != target ? Scalar(256) : Scalar(0)) +
+                 (limited != rate_limited ? Scalar(65536) : Scalar(0));
       last[j] = limited;
       cmd_row[j] = limited;
       meas_row[j] = meas[j];
     }
-    std::uint32_t packed = 0;  // three 8-bit counts (fewer than 256 joints each)
-    for (int j = 0; j < joints; ++j) packed += flags[j];
+    Scalar packed_sum = 0;  // three 8-bit counts (fewer than 256 joints each)
+    for (int j = 0; j < joints; ++j) packed_sum += flags[j];
+    const auto packed = static_cast<std::uint32_t>(packed_sum);
     const std::uint32_t nonfinite = packed & 0xffu, rate_clamped = (packed >> 8) & 0xffu,
                         position_clamped = (packed >> 16) & 0xffu;
     r.velocity_clamps += rate_clamped;
@@ -352,7 +359,7 @@ class Executor {
   const EpisodeParams<Cap>* params_ = nullptr;  // the peeked slot of the running episode
   // Per joint, this tick's interventions as three 8-bit fields (non-finite, rate, position).
   static_assert(Cap::kMaxJoints < 256, "Executor: the per-tick clamp counts are packed 8-bit fields");
-  std::uint32_t flags_[Cap::kMaxJoints] = {};
+  Scalar flags_[Cap::kMaxJoints] = {};
   JointVector max_step_;
   JointVector last_cmd_;
   Phase phase_ = Phase::kHolding;
