@@ -8,6 +8,7 @@ add_library(lsps_learner STATIC
   src/peppcer.cpp
   src/power.cpp
   src/ppca.cpp
+  src/blas_products.cpp
   src/cmaes.cpp
   src/cmaes_learner.cpp
   src/logged_episode.cpp

@@ -1,5 +1,7 @@
 #include "lsps/learner/em_steps.hpp"
 
+#include "blas_products.hpp"
+
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -168,24 +170,39 @@ Result projection_and_variance(const WeightedActions& d, NoiseModel noise, const
     return Result::failure("E-step: singular posterior system");
   const Eigen::VectorXd s = squared_norms(d.features);
 
-  // Sufficient statistics over (h, t) with w = q / s:
+  // Sufficient statistics over (h, t) with w = q / s and the residual r = a − Mφ:
   //   S_rz = Σ w r E[y]ᵀ, S_zz = Σ w E[y]E[y]ᵀ, S_rr = Σ w r∘r, Σ w s Cov_unit = (Σ q) Cov_unit.
-  Eigen::MatrixXd s_rz = Eigen::MatrixXd::Zero(joints, n);
-  Eigen::MatrixXd s_zz = Eigen::MatrixXd::Zero(n, n);
-  Eigen::VectorXd s_rr = Eigen::VectorXd::Zero(joints);
+  // With E[y] = G r all three come from the weighted scatter of the residuals, S = Σ w r rᵀ
+  // (D × D): S_rr = diag S, S_rz = S Gᵀ, S_zz = G S Gᵀ. S is one symmetric rank-k update over
+  // every step of every rollout (the residuals side by side, scaled by √w; w ≥ 0 is validated),
+  // through the BLAS where the build has it (blas_products.hpp), instead of 3 H small products.
+  // A rollout whose weights are all 0 adds nothing and is left out.
   const double sum_q = d.weights.sum();
+  const Eigen::Index steps = d.features.cols();
   const Eigen::MatrixXd mean_phi = current.mean * d.features;  // D × T
-  Eigen::MatrixXd residual, ez, wez;
-  for (std::size_t h = 0; h < d.actions.size(); ++h) {
-    const Eigen::VectorXd w = d.weights.row(static_cast<Eigen::Index>(h)).transpose().cwiseQuotient(s);
-    residual = d.actions[h] - mean_phi;
-    s_rr.noalias() += residual.cwiseAbs2() * w;
-    if (n > 0) {
-      ez.noalias() = g.gain * residual;  // N × T, eq. 16
-      wez = ez * w.asDiagonal();
-      s_rz.noalias() += residual * wez.transpose();
-      s_zz.noalias() += ez * wez.transpose();
-    }
+  Eigen::Index used = 0;
+  for (Eigen::Index h = 0; h < d.weights.rows(); ++h)
+    if ((d.weights.row(h).array() > 0.0).any()) ++used;
+  // Kept per thread between calls (grown, never shrunk): 240 kB at Fig. 3's size is above malloc's
+  // mmap threshold, and fresh pages every update (faults, the unmap) cost more than the products.
+  thread_local Eigen::MatrixXd scaled_store;
+  if (scaled_store.size() < joints * used * steps) scaled_store.resize(joints * used * steps, 1);
+  Eigen::Map<Eigen::MatrixXd> scaled(scaled_store.data(), joints, used * steps);
+  for (Eigen::Index h = 0, c = 0; h < d.weights.rows(); ++h) {
+    if (!(d.weights.row(h).array() > 0.0).any()) continue;
+    const Eigen::ArrayXd sqrt_w = (d.weights.row(h).transpose().array() / s.array()).sqrt();
+    scaled.middleCols(c * steps, steps).array() =
+        (d.actions[static_cast<std::size_t>(h)] - mean_phi).array().rowwise() * sqrt_w.transpose();
+    ++c;
+  }
+  Eigen::MatrixXd scatter;
+  detail::syrk_lower(1.0, scaled, 0.0, scatter);
+  scatter.triangularView<Eigen::StrictlyUpper>() = scatter.transpose();
+  const Eigen::VectorXd s_rr = scatter.diagonal();
+  Eigen::MatrixXd s_rz = Eigen::MatrixXd::Zero(joints, n), s_zz = Eigen::MatrixXd::Zero(n, n);
+  if (n > 0) {
+    s_rz.noalias() = scatter * g.gain.transpose();  // D × N
+    s_zz.noalias() = g.gain * s_rz;                 // N × N
   }
   next.mean = current.mean;
   Eigen::MatrixXd k;  // Σ w E[y yᵀ] (eq. 17 summed)

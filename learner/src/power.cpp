@@ -158,7 +158,7 @@ Result PowerParameterVariance::propose(rt::Rng& rng, EpisodeParams& out) {
 }
 
 Result PowerParameterVariance::update(const RolloutBatch& batch) {
-  WeightedActions data;
+  WeightedActions& data = workspace_;
   std::vector<const Rollout*> valid;
   int rejected = 0;
   Result r = prepare_weighted_actions(batch, features_, static_cast<int>(mean_.rows()), memory_,

@@ -82,54 +82,58 @@ Result prepare_weighted_actions(const RolloutBatch& batch, const Eigen::MatrixXd
   const Eigen::Index p = features.rows(), t_steps = features.cols();
   for (std::size_t i = 0; i < batch.size(); ++i) {
     const Rollout& r = batch[i];
-    const std::string who = "rollout " + std::to_string(i) + " (episode " + std::to_string(r.episode_id) + ")";
+    // Built only for a message: formatting it for every rollout of every update cost more than
+    // the checks themselves.
+    const auto who = [&] { return "rollout " + std::to_string(i) + " (episode " + std::to_string(r.episode_id) + ")"; };
     if (r.aborted || !r.completed) {
       ++rejected;
       continue;
     }
-    if (r.reward_nonfinite) return Result::failure(who + ": flagged non-finite reward");
+    if (r.reward_nonfinite) return Result::failure(who() + ": flagged non-finite reward");
     if (r.theta.rows() != joints || r.theta.cols() != p)
-      return Result::failure(who + ": theta is " + std::to_string(r.theta.rows()) + "x" +
+      return Result::failure(who() + ": theta is " + std::to_string(r.theta.rows()) + "x" +
                              std::to_string(r.theta.cols()) + ", expected " +
                              std::to_string(joints) + "x" + std::to_string(p));
-    if (!r.theta.allFinite()) return Result::failure(who + ": non-finite theta");
+    if (!r.theta.allFinite()) return Result::failure(who() + ": non-finite theta");
     if (r.actions.size() != 0 && (r.actions.rows() != joints || r.actions.cols() != t_steps))
-      return Result::failure(who + ": actions must be D x T");
+      return Result::failure(who() + ": actions must be D x T");
     if (r.actions.size() != 0 && !r.actions.allFinite())
-      return Result::failure(who + ": non-finite action");
+      return Result::failure(who() + ": non-finite action");
     if (r.rewards.size() != t_steps)
-      return Result::failure(who + ": " + std::to_string(r.rewards.size()) + " rewards, expected " +
+      return Result::failure(who() + ": " + std::to_string(r.rewards.size()) + " rewards, expected " +
                              std::to_string(t_steps));
     if (!r.rewards.allFinite() || !std::isfinite(r.terminal_reward))
-      return Result::failure(who + ": non-finite reward");
+      return Result::failure(who() + ": non-finite reward");
     valid.push_back(&r);
   }
   if (valid.empty())
     return Result::failure(batch.empty() ? "empty batch: no rollouts to learn from"
                                          : "no usable rollout in the batch (all aborted)");
   const std::vector<const Rollout*> used = memory.select(valid);
-  WeightedActions d;
+  // Written in place: a learner passes the same `data` every update (its workspace), so the
+  // matrices keep their storage (assignment to a matrix of the same size does not allocate) and
+  // the heap does not shrink and regrow by the batch's size each update.
+  WeightedActions& d = data;
   if (Result r = compute_weights(used, weighting, d.weights); !r) return r;
   d.features = features;
   // Every rollout's actions are checked once: a batch's own ones above, the elite memory's when
   // they were a batch's, and a Θ φ product here (a finite Θ can still overflow).
-  d.actions.reserve(used.size());
-  for (const Rollout* r : used) {
+  d.actions.resize(used.size());
+  for (std::size_t i = 0; i < used.size(); ++i) {
+    const Rollout* r = used[i];
     if (r->actions.size() != 0) {
-      d.actions.push_back(r->actions);
+      d.actions[i] = r->actions;
     } else {
-      d.actions.emplace_back(r->theta * features);
-      if (!d.actions.back().allFinite())
+      d.actions[i].noalias() = r->theta * features;
+      if (!d.actions[i].allFinite())
         return Result::failure("episode " + std::to_string(r->episode_id) + ": theta phi is not finite");
     }
   }
-  if (Result r = validate(d, ActionValues::kChecked); !r) return r;
-  data = std::move(d);
-  return Result::success();
+  return validate(d, ActionValues::kChecked);
 }
 
 Result RewardWeightedLearner::update(const RolloutBatch& batch) {
-  WeightedActions data;
+  WeightedActions& data = workspace_;
   std::vector<const Rollout*> valid;
   int rejected = 0;
   // A rejected policy (guard): this update starts from the best evaluated policy and the

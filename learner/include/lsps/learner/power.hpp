@@ -86,6 +86,7 @@ class PowerParameterVariance final : public Learner {
   Eigen::MatrixXd features_, mean_, variance_;
   PowerParameterVarianceOptions options_;
   EliteMemory memory_;
+  WeightedActions workspace_;  // each update's prepared data, kept so that its storage is reused
   std::uint64_t version_ = 0;
   std::uint64_t next_episode_id_ = 1;
 };

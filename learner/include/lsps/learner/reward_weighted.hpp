@@ -99,11 +99,13 @@ class RewardWeightedLearner : public Learner {
   LatentPolicy best_policy_;
   EliteMemory best_memory_;
   std::uint64_t guard_restores_ = 0;
+  WeightedActions workspace_;  // each update's prepared data, kept so that its storage is reused
 };
 
 // Turns a batch into the weighted data of one update: drops aborted rollouts (counted in
 // `rejected`), checks the rest (sizes, finiteness), applies importance sampling and the weighting.
-// `used` receives the rollouts the data came from (for the memory).
+// `used` receives the rollouts the data came from (for the memory). `data` is written in place (pass
+// the same one every update to reuse its storage); after a failure its content is unspecified.
 Result prepare_weighted_actions(const RolloutBatch& batch, const Eigen::MatrixXd& features,
                                 int joints, const EliteMemory& memory, const WeightingOptions& weighting,
                                 WeightedActions& data, std::vector<const Rollout*>& valid,
