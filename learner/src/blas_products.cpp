@@ -88,7 +88,8 @@ void syrk_lower(double alpha, const Eigen::Ref<const Eigen::MatrixXd>& a, double
   c.selfadjointView<Eigen::Lower>().rankUpdate(a, alpha);
 }
 
-void gemm(double alpha, const Eigen::MatrixXd& a, bool transpose_a, const Eigen::MatrixXd& b, bool transpose_b,
+void gemm(double alpha, const Eigen::Ref<const Eigen::MatrixXd>& a, bool transpose_a,
+          const Eigen::Ref<const Eigen::MatrixXd>& b, bool transpose_b,
           double beta, Eigen::MatrixXd& c) {
   const Eigen::Index m = transpose_a ? a.cols() : a.rows(), k = transpose_a ? a.rows() : a.cols();
   const Eigen::Index n = transpose_b ? b.rows() : b.cols();
@@ -96,8 +97,8 @@ void gemm(double alpha, const Eigen::MatrixXd& a, bool transpose_a, const Eigen:
 #if LSPS_HAVE_LAPACKE
   if (m > 0 && n > 0 && k > 0) {
     const int mi = static_cast<int>(m), ni = static_cast<int>(n), ki = static_cast<int>(k);
-    const int lda = static_cast<int>(std::max<Eigen::Index>(1, a.rows()));
-    const int ldb = static_cast<int>(std::max<Eigen::Index>(1, b.rows()));
+    const int lda = static_cast<int>(std::max<Eigen::Index>(1, a.outerStride()));
+    const int ldb = static_cast<int>(std::max<Eigen::Index>(1, b.outerStride()));
     const int ldc = static_cast<int>(std::max<Eigen::Index>(1, c.rows()));
     const char ta = transpose_a ? 'T' : 'N', tb = transpose_b ? 'T' : 'N';
     lapack_call([&] { dgemm_(&ta, &tb, &mi, &ni, &ki, &alpha, a.data(), &lda, b.data(), &ldb, &beta, c.data(), &ldc); });

@@ -10,7 +10,8 @@
 namespace lsps::learner::detail {
 
 // c = alpha · op(a) · op(b) + beta · c, op(x) = x or xᵀ; c is resized when beta == 0.
-void gemm(double alpha, const Eigen::MatrixXd& a, bool transpose_a, const Eigen::MatrixXd& b, bool transpose_b,
+void gemm(double alpha, const Eigen::Ref<const Eigen::MatrixXd>& a, bool transpose_a,
+          const Eigen::Ref<const Eigen::MatrixXd>& b, bool transpose_b,
           double beta, Eigen::MatrixXd& c);
 
 // The lower triangle of c = alpha · a · aᵀ + beta · c (c is n × n, zeroed first when beta == 0;

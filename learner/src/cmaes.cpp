@@ -139,7 +139,7 @@ Result Cmaes::tell(const Eigen::MatrixXd& x, const Eigen::VectorXd& fitness) {
     if (options_.separable) {
       z = c_inv_sqrt(y.rightCols(lambda_ - mu_));
     } else {
-      detail::gemm(1.0, b_, true, Eigen::MatrixXd(y.rightCols(lambda_ - mu_)), false, 0.0, z);
+      detail::gemm(1.0, b_, true, y.rightCols(lambda_ - mu_), false, 0.0, z);
       z = d_.cwiseInverse().asDiagonal() * z;
     }
     for (int i = mu_; i < lambda_; ++i)
