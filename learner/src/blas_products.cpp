@@ -72,9 +72,10 @@ void unlock_lapack() {}
 #endif
 
 void syrk_lower(double alpha, const Eigen::Ref<const Eigen::MatrixXd>& a, double beta, Eigen::MatrixXd& c) {
-  const Eigen::Index n = a.rows(), k = a.cols();
+  const Eigen::Index n = a.rows();
   if (beta == 0.0) c.setZero(n, n);
 #if LSPS_HAVE_LAPACKE
+  const Eigen::Index k = a.cols();
   if (n > 0 && k > 0) {
     const int ni = static_cast<int>(n), ki = static_cast<int>(k);
     const int lda = static_cast<int>(std::max<Eigen::Index>(1, a.outerStride()));
@@ -91,10 +92,11 @@ void syrk_lower(double alpha, const Eigen::Ref<const Eigen::MatrixXd>& a, double
 void gemm(double alpha, const Eigen::Ref<const Eigen::MatrixXd>& a, bool transpose_a,
           const Eigen::Ref<const Eigen::MatrixXd>& b, bool transpose_b,
           double beta, Eigen::MatrixXd& c) {
-  const Eigen::Index m = transpose_a ? a.cols() : a.rows(), k = transpose_a ? a.rows() : a.cols();
+  const Eigen::Index m = transpose_a ? a.cols() : a.rows();
   const Eigen::Index n = transpose_b ? b.rows() : b.cols();
   if (beta == 0.0) c.resize(m, n);
 #if LSPS_HAVE_LAPACKE
+  const Eigen::Index k = transpose_a ? a.rows() : a.cols();
   if (m > 0 && n > 0 && k > 0) {
     const int mi = static_cast<int>(m), ni = static_cast<int>(n), ki = static_cast<int>(k);
     const int lda = static_cast<int>(std::max<Eigen::Index>(1, a.outerStride()));
