@@ -1,5 +1,7 @@
 #include "lsps/apps/settings.hpp"
 
+#include "lsps/apps/learner_factory.hpp"
+
 #include <toml++/toml.h>
 
 #include <cmath>
@@ -272,14 +274,12 @@ void validate(const Settings& s) {
   // Only the reward-weighted learners (PePPcEr, PoWER with per-joint variances) have a guard; the
   // others would ignore it silently.
   const std::string& a = s.run.algorithm;
-  require(s.learner.guard_fraction == 0.0 || a == "peppcer" || a == "peppcer-diag" || a == "power" ||
-              a == "power-adaptive-joint",
+  require(s.learner.guard_fraction == 0.0 || is_reward_weighted(a),
           "setting learner.guard_fraction > 0 needs run.algorithm peppcer, peppcer-diag, power or "
           "power-adaptive-joint (" + s.run.algorithm + " has no guard)");
   require(s.learner.exploration_rate > 0.0 && s.learner.exploration_rate <= 1.0,
           "setting learner.exploration_rate must be in (0, 1]");
-  require(s.learner.exploration_rate == 1.0 || a == "peppcer" || a == "peppcer-diag" || a == "power" ||
-              a == "power-adaptive-joint",
+  require(s.learner.exploration_rate == 1.0 || is_reward_weighted(a),
           "setting learner.exploration_rate < 1 needs run.algorithm peppcer, peppcer-diag, power or "
           "power-adaptive-joint (" + s.run.algorithm + " does not use it)");
   require(s.learner.mean_ridge >= 0.0 && std::isfinite(s.learner.mean_ridge),

@@ -18,14 +18,11 @@ void gemm(double alpha, const Eigen::Ref<const Eigen::MatrixXd>& a, bool transpo
 // its strict upper triangle is left as it was).
 void syrk_lower(double alpha, const Eigen::Ref<const Eigen::MatrixXd>& a, double beta, Eigen::MatrixXd& c);
 
-// Run `call` under the process-wide LAPACK/BLAS turn when the loaded OpenBLAS is its serial build.
-template <class F>
-void lapack_call(F&& call);
-
 bool lapack_calls_must_take_turns();
 void lock_lapack();
 void unlock_lapack();
 
+// Run `call` under the process-wide LAPACK/BLAS turn when the loaded OpenBLAS is its serial build.
 template <class F>
 void lapack_call(F&& call) {
   if (!lapack_calls_must_take_turns()) {

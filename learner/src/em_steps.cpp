@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 namespace lsps::learner {
 namespace {
@@ -180,20 +181,20 @@ Result projection_and_variance(const WeightedActions& d, NoiseModel noise, const
   const double sum_q = d.weights.sum();
   const Eigen::Index steps = d.features.cols();
   const Eigen::MatrixXd mean_phi = current.mean * d.features;  // D × T
-  Eigen::Index used = 0;
+  std::vector<Eigen::Index> weighted;  // the rollouts with a weight above 0
   for (Eigen::Index h = 0; h < d.weights.rows(); ++h)
-    if ((d.weights.row(h).array() > 0.0).any()) ++used;
+    if ((d.weights.row(h).array() > 0.0).any()) weighted.push_back(h);
+  const auto used = static_cast<Eigen::Index>(weighted.size());
   // Kept per thread between calls (grown, never shrunk): 240 kB at Fig. 3's size is above malloc's
   // mmap threshold, and fresh pages every update (faults, the unmap) cost more than the products.
   thread_local Eigen::MatrixXd scaled_store;
   if (scaled_store.size() < joints * used * steps) scaled_store.resize(joints * used * steps, 1);
   Eigen::Map<Eigen::MatrixXd> scaled(scaled_store.data(), joints, used * steps);
-  for (Eigen::Index h = 0, c = 0; h < d.weights.rows(); ++h) {
-    if (!(d.weights.row(h).array() > 0.0).any()) continue;
+  for (Eigen::Index c = 0; c < used; ++c) {
+    const Eigen::Index h = weighted[static_cast<std::size_t>(c)];
     const Eigen::ArrayXd sqrt_w = (d.weights.row(h).transpose().array() / s.array()).sqrt();
     scaled.middleCols(c * steps, steps).array() =
         (d.actions[static_cast<std::size_t>(h)] - mean_phi).array().rowwise() * sqrt_w.transpose();
-    ++c;
   }
   Eigen::MatrixXd scatter;
   detail::syrk_lower(1.0, scaled, 0.0, scatter);
