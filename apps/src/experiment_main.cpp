@@ -41,6 +41,10 @@ void add_common(CLI::App& app, ArmConfig& c, std::string& out, std::string& weig
   app.add_option("--cmaes-eigensolver", g_eigensolver,
                  "CMA-ES eigendecomposition: lapack (dsyevd; the default where built) or eigen (Eigen's solver)")
       ->check(CLI::IsMember({"lapack", "eigen"}));
+  app.add_option("--cmaes-decomposition-gap", s.cmaes_decomposition_gap,
+                 "CMA-ES lazy eigendecomposition: redo it after kappa*lambda/((c1+cmu)N) evaluations "
+                 "(0.5: purecma.py, the default here; 0.1: pycma, the library's default; 0: every generation)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--floor", s.variance_floor, "variance floor");
   app.add_option("--ceiling", s.variance_ceiling, "variance ceiling");
   app.add_option("--weighting", weighting, "rtg (reward-to-go Q_t) or return")->check(CLI::IsMember({"rtg", "return"}));

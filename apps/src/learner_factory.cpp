@@ -86,6 +86,7 @@ std::unique_ptr<learner::Learner> make_learner(const Settings& s, const learner:
     o.sigma0 = s.learner.cmaes_sigma0;
     o.lambda = s.run.rollouts_per_iteration;  // the same rollout budget as the EM learners
     o.separable = s.learner.cmaes_separable;
+    o.decomposition_gap = s.learner.cmaes_decomposition_gap;
     return std::make_unique<learner::CmaesLearner>(mean0, o);
   }
   throw SettingsError("unknown algorithm " + a);

@@ -58,6 +58,7 @@ std::vector<Field> fields(Settings& s) {
       {"learner", "ard_data_scale", &s.learner.ard_data_scale, "ARD: batch read as this x N samples (< 1: stronger prior)"},
       {"learner", "cmaes_sigma0", &s.learner.cmaes_sigma0, "CMA-ES initial step size"},
       {"learner", "cmaes_separable", &s.learner.cmaes_separable, "separable (diagonal) CMA-ES"},
+      {"learner", "cmaes_decomposition_gap", &s.learner.cmaes_decomposition_gap, "CMA-ES: redo the eigendecomposition after this x lambda/((c1+cmu)N) evaluations (0.1 pycma, 0.5 purecma.py, 0 every generation)"},
       {"rt", "control_rate_hz", &s.rt.control_rate_hz, "control rate"},
       {"rt", "clock", &s.rt.clock, "virtual | steady"},
       {"rt", "fifo_priority", &s.rt.fifo_priority, "SCHED_FIFO priority (steady clock; 0 = off)"},
@@ -288,6 +289,8 @@ void validate(const Settings& s) {
   require(s.learner.ard_data_scale > 0.0 && std::isfinite(s.learner.ard_data_scale),
           "setting learner.ard_data_scale must be > 0");
   require(s.learner.cmaes_sigma0 > 0.0 && std::isfinite(s.learner.cmaes_sigma0), "setting learner.cmaes_sigma0 must be > 0");
+  require(s.learner.cmaes_decomposition_gap >= 0.0 && std::isfinite(s.learner.cmaes_decomposition_gap),
+          "setting learner.cmaes_decomposition_gap must be >= 0");
   require(std::isfinite(s.learner.beta) && std::isfinite(s.learner.variance_floor) &&
               !std::isnan(s.learner.variance_ceiling),
           "settings learner.beta and learner.variance_floor must be finite, learner.variance_ceiling not NaN");

@@ -36,6 +36,8 @@ Cmaes::Cmaes(Eigen::VectorXd mean0, CmaesOptions options)
   if (lambda_ < 2) throw std::invalid_argument("CMA-ES: lambda must be >= 2");
   if (options_.eigensolver == Eigensolver::kLapack && !lapack_eigensolver_available())
     throw std::invalid_argument("CMA-ES: the LAPACK eigensolver is not in this build (no LAPACKE)");
+  if (!(options_.decomposition_gap >= 0.0) || !std::isfinite(options_.decomposition_gap))
+    throw std::invalid_argument("CMA-ES: decomposition_gap must be finite and >= 0");
   mu_ = lambda_ / 2;
   // w'_i = ln((λ+1)/2) − ln i for all λ (tutorial eq. 49); μ_eff over the positive ones, μ_eff⁻
   // (for eq. 51) over the rest.
@@ -78,7 +80,7 @@ Cmaes::Cmaes(Eigen::VectorXd mean0, CmaesOptions options)
   } else {
     c_ = Eigen::MatrixXd::Identity(n_index, n_index);
     b_ = Eigen::MatrixXd::Identity(n_index, n_index);
-    lazy_gap_evaluations_ = static_cast<double>(lambda_) / ((c1_ + cmu_) * n * 10.0);
+    lazy_gap_evaluations_ = options_.decomposition_gap * static_cast<double>(lambda_) / ((c1_ + cmu_) * n);
   }
   best_fitness_ = std::numeric_limits<double>::infinity();
   best_x_ = mean_;

@@ -5,6 +5,7 @@
 #include "lsps/apps/learner_factory.hpp"
 #include "lsps/apps/rig.hpp"
 #include "lsps/apps/settings.hpp"
+#include "lsps/learner/cmaes_learner.hpp"
 #include "lsps/learner/reward_weighted.hpp"
 
 using namespace lsps::apps;
@@ -106,6 +107,29 @@ TEST(Settings, ValidationNamesTheBadSetting) {
   s.learner.variance_floor = 2.0;
   s.learner.variance_ceiling = 1.0;
   EXPECT_NE(error_of([&] { validate(s); }).find("variance_floor"), std::string::npos);
+}
+
+// CMA-ES's decomposition gap κ: checked, pycma's 0.1 by default, and it reaches the learner.
+TEST(Settings, TheCmaesDecompositionGapIsCheckedAndReachesTheLearner) {
+  Settings s;
+  s.run.algorithm = "cmaes";
+  for (const char* bad : {"-0.5", "nan", "inf"}) {
+    apply_override(s, std::string("learner.cmaes_decomposition_gap=") + bad);
+    EXPECT_NE(error_of([&] { validate(s); }).find("learner.cmaes_decomposition_gap"), std::string::npos) << bad;
+  }
+  const lsps::learner::TaskShape shape = task_shape(Settings{});
+  auto gap_of = [&](const Settings& settings) {
+    const std::unique_ptr<lsps::learner::Learner> l = make_learner(settings, shape);
+    return dynamic_cast<const lsps::learner::CmaesLearner&>(*l).cmaes().options().decomposition_gap;
+  };
+  s = Settings{};
+  s.run.algorithm = "cmaes";
+  validate(s);
+  EXPECT_EQ(gap_of(s), lsps::learner::kPycmaDecompositionGap);
+  apply_override(s, "learner.cmaes_decomposition_gap=0.5");
+  validate(s);
+  EXPECT_EQ(gap_of(s), 0.5);
+  EXPECT_EQ(parse_settings(to_toml(s), "settings.toml").learner.cmaes_decomposition_gap, 0.5);
 }
 
 TEST(Settings, TheIssue10LearnerSettingsAreCheckedAndReachTheLearner) {

@@ -12,8 +12,9 @@ compares. Two differences of the library from the tutorial are taken care of her
 - its h_sigma uses (1 - c_sigma)^(2 (g + 1)) with g already counting this generation, one more than
   the tutorial's; the script checks that both conventions give the same h_sigma in every recorded
   generation (so the trace cannot depend on it) and fails otherwise.
-It decomposes C every generation; the cases are small enough that the tutorial's lazy rule
-(lambda / ((c1 + cmu) n 10) evaluations) also decomposes every generation (checked here).
+It decomposes C every generation, and the C++ test sets decomposition_gap = 0 to do the same; the
+cases are also small enough that the tutorial's lazy rule (lambda / ((c1 + cmu) n 10) evaluations)
+decomposes every generation (checked here).
 
 Usage: /usr/bin/python3 tests/learner/cmaes_reference_trace.py > tests/learner/cmaes_reference_trace.inc
 """

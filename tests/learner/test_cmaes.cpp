@@ -9,6 +9,7 @@
 #include <cmath>
 #include <string>
 #include <functional>
+#include <limits>
 #include <thread>
 #include <vector>
 
@@ -139,6 +140,7 @@ TEST(Cmaes, MatchesPython3CmaesGenerationByGeneration) {
     CmaesOptions o;
     o.sigma0 = tc.sigma0;
     o.lambda = tc.lambda;
+    o.decomposition_gap = 0.0;  // python3-cmaes decomposes C after every generation
     Cmaes es(mean0, o);
     ASSERT_EQ(es.lambda(), tc.lambda);
     ASSERT_EQ(es.mu(), tc.mu);
@@ -210,7 +212,8 @@ TEST(Cmaes, LapackAndEigenSolversAgree) {
   o.sigma0 = 0.5;
   o.lambda = 12;
   o.eigensolver = Eigensolver::kEigen;
-  const int n = 12;  // the lazy rule decomposes after every generation here
+  o.decomposition_gap = 0.0;  // decompose after every generation
+  const int n = 12;
   Cmaes a(Eigen::VectorXd::Constant(n, 1.0), o);
   o.eigensolver = Eigensolver::kLapack;
   Cmaes b(Eigen::VectorXd::Constant(n, 1.0), o);
@@ -233,6 +236,49 @@ TEST(Cmaes, LapackAndEigenSolversAgree) {
     const Eigen::VectorXd d2 = es->axis_lengths().cwiseAbs2();
     EXPECT_LT((B.transpose() * B - Eigen::MatrixXd::Identity(n, n)).norm(), 1e-12);
     EXPECT_LT((B * d2.asDiagonal() * B.transpose() - es->covariance()).norm(), 1e-12 * es->covariance().norm());
+  }
+}
+
+// The lazy rule, against its closed form: with κ the decomposition is redone at the first generation
+// g after the last one at g0 for which (g − g0) λ > κ λ / ((c1 + cμ) N), so every ⌊κ/((c1+cμ) N)⌋ + 1
+// generations; κ = 0 decomposes after every generation. Seen from outside: D (the axis lengths)
+// changes exactly at those generations and is left as it was in between.
+TEST(Cmaes, LazyDecompositionFollowsHansensGap) {
+  const int n = 40;
+  for (const double kappa : {0.0, kPycmaDecompositionGap, kPurecmaDecompositionGap}) {
+    SCOPED_TRACE("kappa = " + std::to_string(kappa));
+    CmaesOptions o;
+    o.sigma0 = 0.5;
+    o.lambda = 12;
+    o.decomposition_gap = kappa;
+    Cmaes es(Eigen::VectorXd::Constant(n, 1.0), o);
+    const double gap_evaluations = kappa * es.lambda() / ((es.c1() + es.cmu()) * n);
+    const int period = static_cast<int>(std::floor(gap_evaluations / es.lambda())) + 1;
+    if (kappa == 0.0) {
+      EXPECT_EQ(period, 1);
+    }
+    if (kappa == kPurecmaDecompositionGap) {
+      EXPECT_GT(period, 3);  // the case must tell the rules apart
+    }
+    rt::Rng rng(5);
+    int changes = 0;
+    for (int g = 1; g <= 4 * period + 1; ++g) {
+      const Eigen::VectorXd d_before = es.axis_lengths();
+      const Eigen::MatrixXd x = es.ask(rng);
+      Eigen::VectorXd f(x.cols());
+      for (Eigen::Index k = 0; k < x.cols(); ++k) f(k) = x.col(k).squaredNorm() + 9.0 * x(0, k) * x(0, k);
+      ASSERT_TRUE(es.tell(x, f).ok);
+      const bool changed = es.axis_lengths() != d_before;
+      EXPECT_EQ(changed, g % period == 0) << "generation " << g << ", period " << period;
+      changes += changed ? 1 : 0;
+    }
+    EXPECT_EQ(changes, (4 * period + 1) / period);
+  }
+  CmaesOptions bad;
+  bad.sigma0 = 0.5;
+  for (const double kappa : {-0.1, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    bad.decomposition_gap = kappa;
+    EXPECT_THROW(Cmaes(Eigen::VectorXd::Ones(3), bad), std::invalid_argument);
   }
 }
 

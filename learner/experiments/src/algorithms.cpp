@@ -94,6 +94,7 @@ std::unique_ptr<learner::Learner> make_learner(Algorithm a, const AlgorithmSetti
       o.lambda = a == Algorithm::kCmaes ? 0 : s.cmaes_lambda;
       o.separable = a == Algorithm::kSepCmaes;
       o.eigensolver = s.cmaes_eigensolver;
+      o.decomposition_gap = s.cmaes_decomposition_gap;
       return std::make_unique<learner::CmaesLearner>(mean0, o);
     }
   }

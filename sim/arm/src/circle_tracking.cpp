@@ -23,8 +23,9 @@ void CircleTracking::distances(const Eigen::Ref<const Eigen::MatrixXd>& angles_r
   if (angles_rad.rows() != arm_.joints() || angles_rad.cols() != settings_.steps ||
       distances_m.size() != settings_.steps)
     throw std::invalid_argument("CircleTracking: angles must be joints x steps");
-  for (int t = 0; t < settings_.steps; ++t)
-    distances_m(t) = (arm_.end_effector_m(angles_rad.col(t)) - targets_m_.col(t)).norm();
+  Eigen::MatrixXd tips_m(2, settings_.steps);
+  arm_.end_effectors_m(angles_rad, tips_m);
+  for (int t = 0; t < settings_.steps; ++t) distances_m(t) = (tips_m.col(t) - targets_m_.col(t)).norm();
 }
 
 double CircleTracking::reward(double distance_m) { return std::exp(-distance_m); }

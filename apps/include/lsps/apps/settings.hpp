@@ -61,6 +61,7 @@ struct LearnerSettings {
   double ard_data_scale = 1.0;  // ARD: the batch read as this × N samples (< 1: stronger prior; 1 = derived)
   double cmaes_sigma0 = 0.1;
   bool cmaes_separable = false;
+  double cmaes_decomposition_gap = 0.1;  // κ of learner/cmaes.hpp's lazy rule (pycma's, its default)
 };
 
 struct RtSettings {

@@ -5,9 +5,12 @@
 // and, in the rank-μ update, by N/‖C^{-1/2} y_i‖² — c_m = 1, c_σ = (μ_eff+2)/(N+μ_eff+5),
 // d_σ = 1 + 2 max(0, √((μ_eff−1)/(N+1)) − 1) + c_σ, c_c = (4+μ_eff/N)/(N+4+2μ_eff/N),
 // c1 = 2/((N+1.3)² + μ_eff), cμ = min(1 − c1, 2(μ_eff − 2 + 1/μ_eff)/((N+2)² + μ_eff)), h_σ with
-// the threshold (1.4 + 2/(N+1)) E‖N(0,I)‖. The eigendecomposition of C is lazy as in the tutorial's
-// purecmaes.m: redone once more than λ/((c1 + cμ) N 10) evaluations have passed since the last one
-// (keeps it O(N²) per candidate); the step-size path and the active weights use that last B, D.
+// the threshold (1.4 + 2/(N+1)) E‖N(0,I)‖. The eigendecomposition of C is lazy: redone once more
+// than κ λ/((c1 + cμ) N) evaluations have passed since the last one (keeps it O(N²) per
+// candidate); the step-size path and the active weights use that last B, D. κ = 0.1 (the default)
+// is Hansen's pycma (lazy_update_gap = 1/((c1 + cμ) N 10) generations) and the tutorial's
+// purecmaes.m; κ = 0.5 his teaching code purecma.py ("chosen such that eig takes 2 times the time
+// of tell in >= 20-D"); κ = 0 a decomposition after every generation (as python3-cmaes does).
 // Checked against Debian's python3-cmaes (CyberAgent's `cmaes`, which implements Table 1) in
 // tests/learner/test_cmaes.cpp. `active = false` is the older positive-weights-only default (the
 // tutorial's 2005–2011 versions). Separable CMA-ES (Ros & Hansen 2008: diagonal C, learning rates
@@ -32,6 +35,10 @@ enum class Eigensolver { kEigen, kLapack };
 Eigensolver default_eigensolver();
 bool lapack_eigensolver_available();
 
+// κ of Hansen's pycma and purecmaes.m (the default), and of his purecma.py.
+inline constexpr double kPycmaDecompositionGap = 0.1;
+inline constexpr double kPurecmaDecompositionGap = 0.5;
+
 struct CmaesOptions {
   double sigma0 = 0.0;     // initial step size: required, > 0
   int lambda = 0;          // population size; 0 = Hansen's default 4 + ⌊3 ln N⌋
@@ -39,11 +46,14 @@ struct CmaesOptions {
   bool active = true;      // negative weights for the worst λ − μ (the 2016 default)
   // kLapack in a build without LAPACKE is refused (std::invalid_argument) by the constructor.
   Eigensolver eigensolver = default_eigensolver();
+  // κ of the lazy decomposition (above): >= 0 and finite, else std::invalid_argument.
+  double decomposition_gap = kPycmaDecompositionGap;
 };
 
 class Cmaes {
  public:
-  // Throws std::invalid_argument on an empty or non-finite mean, sigma0 <= 0, lambda in [1, 2).
+  // Throws std::invalid_argument on an empty or non-finite mean, sigma0 <= 0, lambda in [1, 2), a
+  // negative or non-finite decomposition_gap.
   Cmaes(Eigen::VectorXd mean0, CmaesOptions options);
 
   // λ new candidates, one per column (N × λ), drawn from N(m, σ² C).
@@ -81,6 +91,7 @@ class Cmaes {
   const Eigen::MatrixXd& eigenvectors() const { return b_; }
   const Eigen::VectorXd& axis_lengths() const { return d_; }
   bool separable() const { return options_.separable; }
+  const CmaesOptions& options() const { return options_; }
 
  private:
   void decompose();
@@ -97,7 +108,7 @@ class Cmaes {
   Eigen::MatrixXd b_;        // eigenvectors of C (full)
   Eigen::VectorXd d_;        // sqrt of the eigenvalues of C (or of the diagonal)
   std::uint64_t generation_ = 0, last_decomposition_ = 0;
-  double lazy_gap_evaluations_ = 0.0;  // λ / ((c1 + cμ) N 10)
+  double lazy_gap_evaluations_ = 0.0;  // κ λ / ((c1 + cμ) N)
   double best_fitness_;
   Eigen::VectorXd best_x_;
 };

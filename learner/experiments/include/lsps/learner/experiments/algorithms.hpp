@@ -40,6 +40,10 @@ struct AlgorithmSettings {
   double cmaes_sigma0 = 0.3;         // CMA-ES σ₀ on vec(Θ)
   int cmaes_lambda = 30;             // λ of kCmaesLambda and sep-CMA-ES (kCmaes: Hansen's default)
   learner::Eigensolver cmaes_eigensolver = learner::default_eigensolver();  // LAPACK's where built, else Eigen's
+  // κ of CMA-ES's lazy decomposition (cmaes.hpp): Hansen's purecma.py's 0.5 here, not the library's
+  // pycma 0.1 — Fig. 3 twice as fast, its CMA-ES rows the same within their spread
+  // (docs/results/arm_experiments.md); --cmaes-decomposition-gap 0.1 runs pycma's.
+  double cmaes_decomposition_gap = learner::kPurecmaDecompositionGap;
   int power_best_k = 0;              // importance sampling of adaptive PoWER (per parameter): best k
   double variance_floor = 1e-8;
   double variance_ceiling = 1.0;
