@@ -129,6 +129,7 @@ void BM_CmaesGeneration(benchmark::State& state) {
   o.lambda = kH;
   o.separable = state.range(0) != 0;
   o.eigensolver = state.range(1) != 0 ? learner::Eigensolver::kLapack : learner::Eigensolver::kEigen;
+  o.decomposition_gap = static_cast<double>(state.range(2)) / 10.0;
   if (o.eigensolver == learner::Eigensolver::kLapack && !learner::lapack_eigensolver_available()) {
     state.SkipWithError("this build has no LAPACKE");
     return;
@@ -141,10 +142,20 @@ void BM_CmaesGeneration(benchmark::State& state) {
     benchmark::DoNotOptimize(es.tell(x, f));
   }
   state.SetLabel(std::string(o.separable ? "separable" : "full") +
-                 (o.separable ? "" : o.eigensolver == learner::Eigensolver::kLapack ? ", LAPACK dsyevd" : ", Eigen solver"));
+                 (o.separable ? "" : o.eigensolver == learner::Eigensolver::kLapack ? ", LAPACK dsyevd" : ", Eigen solver") +
+                 (o.separable ? "" : ", kappa " + std::to_string(o.decomposition_gap).substr(0, 3)));
 }
-// Args: separable, eigensolver (0 Eigen, 1 LAPACK): the full CMA-ES with both solvers in one run.
-BENCHMARK(BM_CmaesGeneration)->Args({0, 0})->Args({0, 1})->Args({1, 0})->Unit(benchmark::kMicrosecond);
+// Args: separable, eigensolver (0 Eigen, 1 LAPACK), 10 κ (the lazy decomposition's gap; the
+// generation's cost averaged over the benchmark's many generations): both solvers at pycma's
+// κ = 0.1 (a decomposition every 3 generations at N = 380, λ = 30), purecma.py's κ = 0.5 (every
+// 13th), and κ = 0 (every generation: the cost of one decomposition, less a generation without).
+BENCHMARK(BM_CmaesGeneration)
+    ->Args({0, 0, 1})
+    ->Args({0, 1, 1})
+    ->Args({0, 1, 5})
+    ->Args({0, 1, 0})
+    ->Args({1, 0, 1})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
