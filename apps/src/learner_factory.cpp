@@ -24,6 +24,7 @@ learner::RewardWeightedOptions common_options(const Settings& s) {
   o.rollouts_per_update = s.run.rollouts_per_iteration;
   o.guard_fraction = s.learner.guard_fraction;
   o.exploration_rate = s.learner.exploration_rate;
+  o.elitist_mean = s.learner.elitist_mean;
   // Two spellings each ("updated" / "sampling" as issue10-ard names them): one option.
   o.residual_mean = s.learner.residual_mean == "old" || s.learner.residual_mean == "sampling"
                         ? learner::ResidualMean::kSampling

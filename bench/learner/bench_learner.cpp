@@ -58,6 +58,32 @@ void BM_PeppcerUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_PeppcerUpdate)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMicrosecond);
 
+// The update as a run makes it: one learner, update after update (here of the same batch: the
+// update's work depends on the sizes, not the values, and the learner does not refuse a batch for
+// its policy version — LearningSession does). Its workspace is then allocated once, as in a run,
+// instead of afresh for every update as above, where malloc gives the freed workspace back to the
+// system (heap trim) and faults its pages in again for the next one.
+void BM_PeppcerUpdateSteady(benchmark::State& state) {
+  const Eigen::MatrixXd phi = fig3_features();
+  learner::PeppcerOptions o;
+  o.noise = state.range(0) ? learner::NoiseModel::kDiagonal : learner::NoiseModel::kIsotropic;
+  o.common.weighting.transform = learner::RewardTransform::kExponential;
+  const learner::LatentPolicy init =
+      learner::random_initial_policy(Eigen::MatrixXd::Zero(kD, kP), kN, 0.01, 0.1, 1);
+  learner::Peppcer l(phi, init, o);
+  rt::Rng rng(2);
+  const learner::RolloutBatch b = make_batch(l, rng, kH, &phi);
+  for (auto _ : state) {
+    const learner::Result r = l.update(b);
+    if (!r.ok) {
+      state.SkipWithError(r.error.c_str());
+      break;
+    }
+  }
+  state.SetLabel(std::string(state.range(0) ? "diagonal" : "isotropic") + ", one learner, rollouts with their actions");
+}
+BENCHMARK(BM_PeppcerUpdateSteady)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
 // How the update's cost grows: one of H, T, D, n changed from the Fig. 3 size (30, 50, 20, 5) at a
 // time, diagonal noise, rollouts with their actions (Args: H, T, D, n).
 void BM_PeppcerUpdateScaling(benchmark::State& state) {

@@ -149,6 +149,18 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
   // A rejected policy (guard): this update starts from the best evaluated one instead.
   const LatentPolicy& from = restore_pending_ ? best_policy_ : policy_;
   Result stepped = step(data, from, next);
+  // Elitist mean: the best rollout so far (this batch's usable ones against the record; the first
+  // of equal returns), kept aside until the update is known to succeed.
+  double elite_return = elite_return_;
+  const Eigen::MatrixXd* elite_theta = &elite_theta_;
+  if (stepped && options_.elitist_mean) {
+    for (const Rollout* r : valid)
+      if (r->total_return() > elite_return) {
+        elite_return = r->total_return();
+        elite_theta = &r->theta;
+      }
+    if (elite_theta->size() != 0) next.mean = *elite_theta;
+  }
   if (stepped) {
     damp_exploration(total_exploration_variance(from.projection, from.variance), options_.exploration_rate,
                      next.projection, next.variance);
@@ -161,6 +173,10 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
   }
   if (restore_pending_) restore_best();
   policy_ = std::move(next);
+  if (options_.elitist_mean && elite_theta != &elite_theta_) {
+    elite_theta_ = *elite_theta;
+    elite_return_ = elite_return;
+  }
   memory_.commit(valid);
   ++version_;
   at_best_ = false;

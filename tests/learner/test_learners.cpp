@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "lsps/learner/cmaes_learner.hpp"
 #include "lsps/learner/peppcer.hpp"
@@ -347,6 +348,51 @@ TEST(Learners, ExplorationRateMovesEachJointsExplorationVarianceGeometricallyAnd
   for (const double bad : {0.0, -0.1, 1.5, std::nan("")}) {
     one.common.exploration_rate = bad;
     EXPECT_THROW(Peppcer(phi, start, one), std::invalid_argument) << bad;
+  }
+}
+
+// elitist_mean: after each update the mean is the Θ of the highest-return rollout seen so far
+// (found here by brute force over every rollout told), W and the variances exactly the paper EM's
+// from the same batches (residuals about the sampling mean, so the mean step does not feed them);
+// a later batch that is worse everywhere leaves the mean where it was. Both learners are told the
+// same rollouts (drawn around the elitist learner's mean).
+TEST(Learners, ElitistMeanIsTheBestRolloutSoFarAndLeavesTheEmsExploration) {
+  const Eigen::MatrixXd phi = features(5, 10);
+  rt::Rng init(8);
+  const Toy toy{phi, random_matrix(init, 4, 5)};
+  PeppcerOptions o = peppcer_options();
+  o.common.rollouts_per_update = 10;
+  o.common.residual_mean = ResidualMean::kSampling;
+  const LatentPolicy start = random_initial_policy(Eigen::MatrixXd::Zero(4, 5), 2, 0.05, 0.2, 7);
+  PeppcerOptions elitist_options = o;
+  elitist_options.common.elitist_mean = true;
+  Peppcer elitist(phi, start, elitist_options);
+  rt::Rng rng(21);
+  double best = -std::numeric_limits<double>::infinity();
+  Eigen::MatrixXd best_theta;
+  LatentPolicy before = start;
+  for (int update = 0; update < 4; ++update) {
+    RolloutBatch batch = batch_of(elitist, toy, rng, 10);
+    if (update == 3) {  // every rollout of this batch worse than the best so far
+      for (Rollout& r : batch) r.rewards.setConstant(best / static_cast<double>(r.rewards.size()) - 1.0);
+    }
+    for (const Rollout& r : batch)
+      if (r.total_return() > best) {
+        best = r.total_return();
+        best_theta = r.theta;
+      }
+    Peppcer paper(phi, before, o);  // the paper's EM from the same policy and batch
+    ASSERT_TRUE(paper.update(batch).ok);
+    ASSERT_TRUE(elitist.update(batch).ok);
+    EXPECT_EQ(elitist.policy().mean, best_theta) << "update " << update;
+    EXPECT_NE(paper.policy().mean, best_theta) << "the weighted mean must differ for the test to mean anything";
+    EXPECT_EQ(elitist.policy().projection, paper.policy().projection) << "update " << update;
+    EXPECT_EQ(elitist.policy().variance, paper.policy().variance) << "update " << update;
+    EXPECT_EQ(elitist.elite_return(), best);
+    // The mean policy, run noise-free on this deterministic task, returns the best return so far.
+    const Eigen::MatrixXd diff = (elitist.policy().mean - toy.target_theta) * phi;
+    EXPECT_NEAR((-diff.colwise().squaredNorm().array()).exp().sum(), best, 1e-12 * std::abs(best));
+    before = elitist.policy();
   }
 }
 

@@ -50,6 +50,7 @@ struct LearnerSettings {
   // Learning rate of the exploration's size (1 = the paper's EM; learner/README.md): the same
   // learners as the guard.
   double exploration_rate = 1.0;
+  bool elitist_mean = false;  // RewardWeightedOptions::elitist_mean: the mean is the best rollout's Θ so far
   // Conventions that change results (learner/README.md). residual_mean: the mean the W/σ² steps'
   // residuals a − Mφ use — "updated" (M_new of eq. 19: the ECM order, monotone) or "sampling"
   // (M_old, the mean the batch was drawn around: Algorithm 1 as printed, PoWER's ε).

@@ -43,6 +43,15 @@ struct RewardWeightedOptions {
   // any rollout has found the task's reward (CMA-ES damps its covariance step, c_μ < 1, for the
   // same reason).
   double exploration_rate = 1.0;
+  // Elitist mean (off = the paper's EM): after each update the mean is the Θ of the best rollout
+  // (highest return R) seen so far, not the weighted average; W and the variances are the EM's as
+  // always. A rollout's Θ is a policy that has run (Θ = M + W Zᵀ + E: the noise is per episode), so
+  // on a deterministic plant the mean policy's evaluation returns what that rollout returned and
+  // never falls below it. Why: on the one-leg stand the weighted average of the best few rollouts
+  // fell where each of them stood (balance is a narrow ridge: averaging two good postures can tip
+  // over), and the guard could only restore after the evaluation had fallen. On a plant whose
+  // returns are noisy it follows a lucky rollout: keep it off there.
+  bool elitist_mean = false;
 };
 
 // The damped exploration step of RewardWeightedOptions::exploration_rate on one candidate: scales
@@ -66,6 +75,9 @@ class RewardWeightedLearner : public Learner {
   std::uint64_t version() const override { return version_; }
   bool observe_evaluation(double eval_return, bool now) override;
   std::uint64_t guard_restores() const { return guard_restores_; }
+  // The best rollout seen (elitist_mean): its return (−inf before the first update) and its Θ.
+  double elite_return() const { return elite_return_; }
+  const Eigen::MatrixXd& elite_theta() const { return elite_theta_; }
 
   const LatentPolicy& policy() const { return policy_; }
   const Eigen::MatrixXd& features() const { return features_; }
@@ -100,6 +112,8 @@ class RewardWeightedLearner : public Learner {
   EliteMemory best_memory_;
   std::uint64_t guard_restores_ = 0;
   WeightedActions workspace_;  // each update's prepared data, kept so that its storage is reused
+  double elite_return_ = -std::numeric_limits<double>::infinity();  // elitist_mean's record
+  Eigen::MatrixXd elite_theta_;
 };
 
 // Turns a batch into the weighted data of one update: drops aborted rollouts (counted in
