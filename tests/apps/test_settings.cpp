@@ -132,6 +132,25 @@ TEST(Settings, TheCmaesDecompositionGapIsCheckedAndReachesTheLearner) {
   EXPECT_EQ(parse_settings(to_toml(s), "settings.toml").learner.cmaes_decomposition_gap, 0.5);
 }
 
+// The elitist mean: off by default, refused where the learner has none, and it reaches the learner.
+TEST(Settings, TheElitistMeanIsCheckedAndReachesTheLearner) {
+  Settings s;
+  const lsps::learner::TaskShape shape = task_shape(s);
+  auto elitist_of = [&](const Settings& settings) {
+    const std::unique_ptr<lsps::learner::Learner> l = make_learner(settings, shape);
+    return dynamic_cast<const lsps::learner::RewardWeightedLearner&>(*l).common_options().elitist_mean;
+  };
+  EXPECT_FALSE(elitist_of(s));
+  apply_override(s, "learner.elitist_mean=true");
+  validate(s);
+  EXPECT_TRUE(elitist_of(s));
+  EXPECT_TRUE(parse_settings(to_toml(s), "settings.toml").learner.elitist_mean);
+  for (const char* a : {"power-adaptive", "cmaes"}) {
+    s.run.algorithm = a;
+    EXPECT_NE(error_of([&] { validate(s); }).find("learner.elitist_mean"), std::string::npos) << a;
+  }
+}
+
 TEST(Settings, TheIssue10LearnerSettingsAreCheckedAndReachTheLearner) {
   Settings s;
   s.learner.residual_mean = "middle";
