@@ -38,13 +38,21 @@ learner::RolloutBatch make_batch(learner::Learner& l, rt::Rng& rng, int h, const
   return b;
 }
 
+// PePPcEr at Fig. 3's size with the exp transform, diagonal or isotropic noise, and its start.
+learner::PeppcerOptions fig3_peppcer_options(bool diagonal) {
+  learner::PeppcerOptions o;
+  o.noise = diagonal ? learner::NoiseModel::kDiagonal : learner::NoiseModel::kIsotropic;
+  o.common.weighting.transform = learner::RewardTransform::kExponential;
+  return o;
+}
+learner::LatentPolicy fig3_initial_policy() {
+  return learner::random_initial_policy(Eigen::MatrixXd::Zero(kD, kP), kN, 0.01, 0.1, 1);
+}
+
 void BM_PeppcerUpdate(benchmark::State& state) {
   const Eigen::MatrixXd phi = fig3_features();
-  learner::PeppcerOptions o;
-  o.noise = state.range(0) ? learner::NoiseModel::kDiagonal : learner::NoiseModel::kIsotropic;
-  o.common.weighting.transform = learner::RewardTransform::kExponential;
-  const learner::LatentPolicy init =
-      learner::random_initial_policy(Eigen::MatrixXd::Zero(kD, kP), kN, 0.01, 0.1, 1);
+  const learner::PeppcerOptions o = fig3_peppcer_options(state.range(0) != 0);
+  const learner::LatentPolicy init = fig3_initial_policy();
   learner::Peppcer l(phi, init, o);
   rt::Rng rng(2);
   const bool with_actions = state.range(1) != 0;
@@ -65,12 +73,7 @@ BENCHMARK(BM_PeppcerUpdate)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMic
 // system (heap trim) and faults its pages in again for the next one.
 void BM_PeppcerUpdateSteady(benchmark::State& state) {
   const Eigen::MatrixXd phi = fig3_features();
-  learner::PeppcerOptions o;
-  o.noise = state.range(0) ? learner::NoiseModel::kDiagonal : learner::NoiseModel::kIsotropic;
-  o.common.weighting.transform = learner::RewardTransform::kExponential;
-  const learner::LatentPolicy init =
-      learner::random_initial_policy(Eigen::MatrixXd::Zero(kD, kP), kN, 0.01, 0.1, 1);
-  learner::Peppcer l(phi, init, o);
+  learner::Peppcer l(phi, fig3_initial_policy(), fig3_peppcer_options(state.range(0) != 0));
   rt::Rng rng(2);
   const learner::RolloutBatch b = make_batch(l, rng, kH, &phi);
   for (auto _ : state) {
