@@ -19,7 +19,7 @@ if(LSPS_USE_SLEEF AND NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHE
     target_include_directories(lsps_sim_arm PRIVATE ${LSPS_SLEEF_INCLUDE})
     # A plain library name (not a path), so that the installed package's targets name it too.
     target_link_libraries(lsps_sim_arm PRIVATE sleef)
-    target_compile_definitions(lsps_sim_arm PRIVATE LSPS_HAVE_SLEEF=1 LSPS_HAVE_SLEEF_AVX=1)
+    target_compile_definitions(lsps_sim_arm PRIVATE LSPS_HAVE_SLEEF=1)
   else()
     message(STATUS "lsps: no SLEEF: the planar arm uses std::sin and std::cos")
   endif()

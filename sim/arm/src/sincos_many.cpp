@@ -10,7 +10,7 @@
 namespace lsps::sim::detail {
 namespace {
 
-#if LSPS_HAVE_SLEEF_AVX
+#if LSPS_HAVE_SLEEF
 // Asked once: the CPU does not change under a running process.
 const bool kCpuHasAvx = __builtin_cpu_supports("avx");
 #endif
@@ -26,10 +26,8 @@ void sincos_libm(const double* a, double* s, double* c, std::size_t n) {
 
 void sincos_many(const double* a, double* s, double* c, std::size_t n) {
   std::size_t done = 0;
-#if LSPS_HAVE_SLEEF_AVX
-  if (kCpuHasAvx) done = sincos_many_avx(a, s, c, n);
-#endif
 #if LSPS_HAVE_SLEEF
+  if (kCpuHasAvx) done = sincos_many_avx(a, s, c, n);
   for (; done + 2 <= n; done += 2) {
     const Sleef___m128d_2 r = Sleef_sincosd2_u10(_mm_loadu_pd(a + done));
     _mm_storeu_pd(s + done, r.x);
@@ -46,11 +44,8 @@ void sincos_many(const double* a, double* s, double* c, std::size_t n) {
 }
 
 const char* sincos_many_implementation() {
-#if LSPS_HAVE_SLEEF_AVX
-  if (kCpuHasAvx) return "sleef-avx";
-#endif
 #if LSPS_HAVE_SLEEF
-  return "sleef-sse2";
+  return kCpuHasAvx ? "sleef-avx" : "sleef-sse2";
 #else
   return "libm";
 #endif

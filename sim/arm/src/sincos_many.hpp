@@ -16,8 +16,8 @@ void sincos_many(const double* angle_rad, double* sin_out, double* cos_out, std:
 // "libm" (for benchmarks and docs).
 const char* sincos_many_implementation();
 
-#if LSPS_HAVE_SLEEF_AVX
-// The AVX part, in its own file compiled with -mavx (called only when the CPU has AVX). Handles
+#if LSPS_HAVE_SLEEF
+// The AVX part (SLEEF is used on x86-64 only, where this file is always built with it), in its own file compiled with -mavx (called only when the CPU has AVX). Handles
 // n rounded down to a multiple of 4; returns how many it did.
 std::size_t sincos_many_avx(const double* angle_rad, double* sin_out, double* cos_out, std::size_t n);
 #endif
