@@ -1,6 +1,7 @@
 #include "lsps/learner/em_steps.hpp"
 
 #include "blas_products.hpp"
+#include "lsps/learner/finite.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -13,7 +14,7 @@
 namespace lsps::learner {
 namespace {
 
-bool finite(const Eigen::MatrixXd& m) { return m.allFinite(); }
+bool finite(const Eigen::MatrixXd& m) { return all_finite(m); }
 
 // Σ_h Σ_t q_{h,t}/s_t over each step: the per-step weight the mean step gives φ_t φ_tᵀ.
 Eigen::VectorXd step_weight_over_s(const WeightedActions& data, const Eigen::VectorXd& s) {
@@ -74,7 +75,7 @@ Result validate(const WeightedActions& d) { return validate(d, ActionValues::kCh
 
 Result validate(const WeightedActions& d, ActionValues action_values) {
   const Eigen::Index p = d.features.rows(), t = d.features.cols();
-  const Eigen::Index h = static_cast<Eigen::Index>(d.actions.size());
+  const Eigen::Index h = static_cast<Eigen::Index>(d.rollouts());
   if (h == 0) return Result::failure("empty batch: no rollouts to learn from");
   if (p == 0 || t == 0) return Result::failure("no features");
   if (d.weights.rows() != h || d.weights.cols() != t)
@@ -84,9 +85,13 @@ Result validate(const WeightedActions& d, ActionValues action_values) {
   if (!finite(d.features)) return Result::failure("non-finite features");
   if ((d.features.colwise().squaredNorm().array() <= 0.0).any())
     return Result::failure("a feature vector is zero (phi^T phi = 0)");
-  const Eigen::Index joints = d.actions.front().rows();
+  if (!d.action_views.empty() && d.action_views.front() == nullptr)
+    return Result::failure("rollout 0: no actions (null view)");
+  const Eigen::Index joints = d.action(0).rows();
   for (Eigen::Index i = 0; i < h; ++i) {
-    const Eigen::MatrixXd& a = d.actions[static_cast<std::size_t>(i)];
+    if (!d.action_views.empty() && d.action_views[static_cast<std::size_t>(i)] == nullptr)
+      return Result::failure("rollout " + std::to_string(i) + ": no actions (null view)");
+    const Eigen::MatrixXd& a = d.action(static_cast<std::size_t>(i));
     if (a.rows() != joints || a.cols() != t)
       return Result::failure("rollout " + std::to_string(i) + ": actions have the wrong size");
     if (action_values == ActionValues::kCheck && !finite(a))
@@ -103,7 +108,7 @@ Result update_mean(const WeightedActions& d, const Eigen::MatrixXd& previous_mea
   if (check == DataCheck::kValidate)
     if (Result r = validate(d); !r) return r;
   const Eigen::Index p = d.features.rows();
-  const Eigen::Index joints = d.actions.front().rows();
+  const Eigen::Index joints = d.action(0).rows();
   if (previous_mean.rows() != joints || previous_mean.cols() != p)
     return Result::failure("mean step: previous mean has the wrong size");
   const Eigen::VectorXd s = squared_norms(d.features);
@@ -113,9 +118,12 @@ Result update_mean(const WeightedActions& d, const Eigen::MatrixXd& previous_mea
   // Φ is shared by all rollouts, so A = [Σ_h a_h diag(q_h / s)] Φᵀ: one product instead of H.
   Eigen::MatrixXd weighted_actions = Eigen::MatrixXd::Zero(joints, d.features.cols());
   const Eigen::RowVectorXd inv_s = s.cwiseInverse().transpose();
-  for (std::size_t h = 0; h < d.actions.size(); ++h)
-    weighted_actions.array() +=
-        d.actions[h].array().rowwise() * (d.weights.row(static_cast<Eigen::Index>(h)).cwiseProduct(inv_s)).array();
+  // Each rollout's q_h / s once, contiguous (a row of q is strided: H × T column-major).
+  Eigen::RowVectorXd scale(d.features.cols());
+  for (std::size_t h = 0; h < d.rollouts(); ++h) {
+    scale = d.weights.row(static_cast<Eigen::Index>(h)).cwiseProduct(inv_s);
+    weighted_actions.array() += d.action(h).array().rowwise() * scale.array();
+  }
   Eigen::MatrixXd a = weighted_actions * d.features.transpose();
   b = 0.5 * (b + b.transpose());
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(b, Eigen::EigenvaluesOnly);
@@ -157,7 +165,7 @@ Result projection_and_variance(const WeightedActions& d, NoiseModel noise, const
   if (Result r = validate(current); !r) return r;
   const Eigen::Index joints = current.mean.rows();
   const Eigen::Index n = current.projection.cols();
-  if (d.actions.front().rows() != joints || d.features.rows() != current.mean.cols())
+  if (d.action(0).rows() != joints || d.features.rows() != current.mean.cols())
     return Result::failure("projection step: data and policy sizes differ");
   if (prior != nullptr) {
     if (prior->precision.size() != n) return Result::failure("ARD: one precision per column of W needed");
@@ -194,7 +202,7 @@ Result projection_and_variance(const WeightedActions& d, NoiseModel noise, const
     const Eigen::Index h = weighted[static_cast<std::size_t>(c)];
     const Eigen::ArrayXd sqrt_w = (d.weights.row(h).transpose().array() / s.array()).sqrt();
     scaled.middleCols(c * steps, steps).array() =
-        (d.actions[static_cast<std::size_t>(h)] - mean_phi).array().rowwise() * sqrt_w.transpose();
+        (d.action(static_cast<std::size_t>(h)) - mean_phi).array().rowwise() * sqrt_w.transpose();
   }
   Eigen::MatrixXd scatter;
   detail::syrk_lower(1.0, scaled, 0.0, scatter);
@@ -289,8 +297,8 @@ double weighted_log_likelihood(const WeightedActions& d, const LatentPolicy& p) 
   const Eigen::VectorXd s = squared_norms(d.features);
   const Eigen::MatrixXd mean_phi = p.mean * d.features;
   double total = 0.0;
-  for (std::size_t h = 0; h < d.actions.size(); ++h) {
-    const Eigen::MatrixXd r = d.actions[h] - mean_phi;
+  for (std::size_t h = 0; h < d.rollouts(); ++h) {
+    const Eigen::MatrixXd r = d.action(h) - mean_phi;
     const Eigen::MatrixXd white = llt.matrixL().solve(r);  // L⁻¹ r
     for (Eigen::Index t = 0; t < r.cols(); ++t) {
       const double q = d.weights(static_cast<Eigen::Index>(h), t);

@@ -163,6 +163,7 @@ Result PowerParameterVariance::update(const RolloutBatch& batch) {
   int rejected = 0;
   Result r = prepare_weighted_actions(batch, features_, static_cast<int>(mean_.rows()), memory_,
                                       options_.weighting, data, valid, rejected);
+  data.action_views.clear();  // only the weights are used here; the views point into `batch`
   if (r) {
     // The same selection prepare_weighted_actions weighted (deterministic), for the Θ_h.
     std::vector<Eigen::MatrixXd> thetas;

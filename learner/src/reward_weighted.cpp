@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "lsps/learner/finite.hpp"
 #include "lsps/rt/sampling.hpp"
 
 namespace lsps::learner {
@@ -94,10 +95,10 @@ Result prepare_weighted_actions(const RolloutBatch& batch, const Eigen::MatrixXd
       return Result::failure(who() + ": theta is " + std::to_string(r.theta.rows()) + "x" +
                              std::to_string(r.theta.cols()) + ", expected " +
                              std::to_string(joints) + "x" + std::to_string(p));
-    if (!r.theta.allFinite()) return Result::failure(who() + ": non-finite theta");
+    if (!all_finite(r.theta)) return Result::failure(who() + ": non-finite theta");
     if (r.actions.size() != 0 && (r.actions.rows() != joints || r.actions.cols() != t_steps))
       return Result::failure(who() + ": actions must be D x T");
-    if (r.actions.size() != 0 && !r.actions.allFinite())
+    if (r.actions.size() != 0 && !all_finite(r.actions))
       return Result::failure(who() + ": non-finite action");
     if (r.rewards.size() != t_steps)
       return Result::failure(who() + ": " + std::to_string(r.rewards.size()) + " rewards, expected " +
@@ -117,16 +118,25 @@ Result prepare_weighted_actions(const RolloutBatch& batch, const Eigen::MatrixXd
   if (Result r = compute_weights(used, weighting, d.weights); !r) return r;
   d.features = features;
   // Every rollout's actions are checked once: a batch's own ones above, the elite memory's when
-  // they were a batch's, and a Θ φ product here (a finite Θ can still overflow).
-  d.actions.resize(used.size());
+  // they were a batch's, and a Θ φ product here (a finite Θ can still overflow). The data borrows
+  // a rollout's own actions (the batch and the memory outlive the update's steps); only the Θ φ
+  // products of rollouts without actions are stored, in d.actions, sized first so that the views
+  // into it stay valid.
+  std::size_t products = 0;
+  for (const Rollout* r : used) products += r->actions.size() == 0 ? 1 : 0;
+  d.actions.resize(products);
+  d.action_views.resize(used.size());
+  std::size_t next_product = 0;
   for (std::size_t i = 0; i < used.size(); ++i) {
     const Rollout* r = used[i];
     if (r->actions.size() != 0) {
-      d.actions[i] = r->actions;
+      d.action_views[i] = &r->actions;
     } else {
-      d.actions[i].noalias() = r->theta * features;
-      if (!d.actions[i].allFinite())
+      Eigen::MatrixXd& product = d.actions[next_product++];
+      product.noalias() = r->theta * features;
+      if (!all_finite(product))
         return Result::failure("episode " + std::to_string(r->episode_id) + ": theta phi is not finite");
+      d.action_views[i] = &product;
     }
   }
   return validate(d, ActionValues::kChecked);
@@ -142,6 +152,7 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
                                              restore_pending_ ? best_memory_ : memory_,
                                              options_.weighting, data, valid, rejected);
   if (!prepared) {
+    data.action_views.clear();
     prepared.rejected_rollouts = rejected;
     return prepared;
   }
@@ -149,6 +160,7 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
   // A rejected policy (guard): this update starts from the best evaluated one instead.
   const LatentPolicy& from = restore_pending_ ? best_policy_ : policy_;
   Result stepped = step(data, from, next);
+  data.action_views.clear();  // they point into `batch` and the memory: not kept past the steps
   // Elitist mean: the best rollout so far (this batch's usable ones against the record; the first
   // of equal returns), kept aside until the update is known to succeed.
   double elite_return = elite_return_;

@@ -3,8 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <cmath>
+#include <limits>
 
 #include "lsps/learner/em_steps.hpp"
+#include "lsps/learner/finite.hpp"
 #include "reference.hpp"
 
 namespace lsps::learner {
@@ -302,6 +305,74 @@ TEST(EmSteps, RejectsBadData) {
   bad.weights.resize(0, 5);
   EXPECT_FALSE(update_mean(bad, prev, 0.0, mean).ok);
   EXPECT_EQ(mean.size(), 0);  // never written on failure
+}
+
+// The branch-free finiteness check against std::isfinite entry by entry: every size from 0 to 40
+// (the vector loop's remainders), a non-finite value (NaN, +inf, −inf) at every position, and the
+// finite extremes (largest, smallest subnormal, −0), whose x − x is still 0.
+TEST(Finite, AllFiniteAgreesWithIsfiniteAtEveryPositionAndSize) {
+  const double kBad[] = {std::nan(""), std::numeric_limits<double>::infinity(),
+                         -std::numeric_limits<double>::infinity()};
+  const double kEdge[] = {std::numeric_limits<double>::max(), -std::numeric_limits<double>::max(),
+                          std::numeric_limits<double>::denorm_min(), -0.0};
+  const auto reference = [](const Eigen::MatrixXd& m) {
+    for (Eigen::Index i = 0; i < m.size(); ++i)
+      if (!std::isfinite(m.data()[i])) return false;
+    return true;
+  };
+  rt::Rng rng(7);
+  for (int n = 0; n <= 40; ++n) {
+    Eigen::MatrixXd m = random_matrix(rng, 1, n, 1e3);
+    if (n > 0) m(0, n - 1) = kEdge[n % 4];
+    ASSERT_TRUE(reference(m));
+    EXPECT_TRUE(all_finite(m)) << "n = " << n;
+    for (int at = 0; at < n; ++at)
+      for (double bad : kBad) {
+        Eigen::MatrixXd b = m;
+        b(0, at) = bad;
+        ASSERT_FALSE(reference(b));
+        EXPECT_FALSE(all_finite(b)) << "n = " << n << ", at " << at << ", value " << bad;
+      }
+  }
+  // Matrices (column-major, every entry reached) and vectors.
+  Eigen::MatrixXd m = random_matrix(rng, 7, 9);
+  EXPECT_TRUE(all_finite(m));
+  m(6, 3) = std::nan("");
+  EXPECT_FALSE(all_finite(m));
+  Eigen::VectorXd v = Eigen::VectorXd::Constant(13, 2.0);
+  EXPECT_TRUE(all_finite(v));
+  v(12) = -std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(all_finite(v));
+}
+
+// Borrowed actions (action_views, as a learner's update passes them) give what the same actions
+// held give, and a null view is refused.
+TEST(EmSteps, BorrowedActionsGiveWhatHeldActionsGive) {
+  rt::Rng rng(62);
+  WeightedActions held;
+  held.features = random_matrix(rng, 3, 6).cwiseAbs();
+  for (int h = 0; h < 4; ++h) held.actions.push_back(random_matrix(rng, 2, 6));
+  held.weights = random_matrix(rng, 4, 6).cwiseAbs();
+  WeightedActions borrowed;
+  borrowed.features = held.features;
+  borrowed.weights = held.weights;
+  for (const Eigen::MatrixXd& a : held.actions) borrowed.action_views.push_back(&a);
+  borrowed.actions = {random_matrix(rng, 2, 6)};  // storage only: ignored while views are set
+  const Eigen::MatrixXd prev = Eigen::MatrixXd::Zero(2, 3);
+  Eigen::MatrixXd mean_held, mean_borrowed;
+  ASSERT_TRUE(update_mean(held, prev, 1e-9, mean_held).ok);
+  ASSERT_TRUE(update_mean(borrowed, prev, 1e-9, mean_borrowed).ok);
+  EXPECT_EQ(mean_held, mean_borrowed);
+  LatentPolicy p{mean_held, random_matrix(rng, 2, 1, 0.3), Eigen::VectorXd::Constant(2, 0.5)};
+  LatentPolicy next_held, next_borrowed;
+  ASSERT_TRUE(update_projection_and_variance(held, NoiseModel::kDiagonal, p, next_held).ok);
+  ASSERT_TRUE(update_projection_and_variance(borrowed, NoiseModel::kDiagonal, p, next_borrowed).ok);
+  EXPECT_EQ(next_held.projection, next_borrowed.projection);
+  EXPECT_EQ(next_held.variance, next_borrowed.variance);
+  EXPECT_EQ(weighted_log_likelihood(held, p), weighted_log_likelihood(borrowed, p));
+  borrowed.action_views[2] = nullptr;
+  EXPECT_FALSE(validate(borrowed).ok);
+  EXPECT_FALSE(update_mean(borrowed, prev, 1e-9, mean_borrowed).ok);
 }
 
 }  // namespace

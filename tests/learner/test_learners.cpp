@@ -203,6 +203,50 @@ TEST(Learners, AllLearnersImproveAToyTask) {
   }
 }
 
+// The update borrows the actions rollouts carry and stores the Θ φ products of those that carry
+// none: a batch with every rollout's actions, the same batch without any, and a mix give the same
+// policy, bit for bit, and that policy is the EM steps' on the actions held in a copy.
+TEST(Learners, AnUpdateGivesTheSameWhetherRolloutsCarryTheirActionsOrNot) {
+  const Eigen::MatrixXd phi = features(4, 12);
+  rt::Rng rng(17);
+  const Toy toy{phi, random_matrix(rng, 3, 4, 0.5)};
+  PeppcerOptions o = peppcer_options();
+  o.noise = NoiseModel::kDiagonal;
+  o.common.rollouts_per_update = 8;
+  o.common.variance_floor = 1e-300;  // the limits stay out of the comparison
+  const LatentPolicy init = random_initial_policy(Eigen::MatrixXd::Zero(3, 4), 2, 0.05, 0.1, 3);
+  Peppcer proposer(phi, init, o);
+  RolloutBatch without = batch_of(proposer, toy, rng, 8);
+  RolloutBatch with = without, mixed = without;
+  for (Rollout& r : with) r.actions = r.theta * phi;
+  for (std::size_t i = 0; i < mixed.size(); i += 2) mixed[i].actions = mixed[i].theta * phi;
+  Peppcer a(phi, init, o), b(phi, init, o), c(phi, init, o);
+  ASSERT_TRUE(a.update(with).ok);
+  ASSERT_TRUE(b.update(without).ok);
+  ASSERT_TRUE(c.update(mixed).ok);
+  EXPECT_EQ(a.policy().mean, b.policy().mean);
+  EXPECT_EQ(a.policy().projection, b.policy().projection);
+  EXPECT_EQ(a.policy().variance, b.policy().variance);
+  EXPECT_EQ(a.policy().mean, c.policy().mean);
+  EXPECT_EQ(a.policy().projection, c.policy().projection);
+  EXPECT_EQ(a.policy().variance, c.policy().variance);
+  // The reference: the steps on a copy that holds the actions (Peppcer::step's order, one sweep).
+  WeightedActions held;
+  held.features = phi;
+  for (const Rollout& r : with) held.actions.push_back(r.actions);
+  std::vector<const Rollout*> ptrs;
+  for (const Rollout& r : with) ptrs.push_back(&r);
+  ASSERT_TRUE(compute_weights(ptrs, o.common.weighting, held.weights).ok);
+  Eigen::MatrixXd mean;
+  ASSERT_TRUE(update_mean(held, init.mean, o.common.ridge_relative, mean).ok);
+  LatentPolicy work = init, next;
+  work.mean = mean;
+  ASSERT_TRUE(update_projection_and_variance(held, NoiseModel::kDiagonal, work, next).ok);
+  EXPECT_EQ(a.policy().mean, mean);
+  EXPECT_EQ(a.policy().projection, next.projection);
+  EXPECT_EQ(a.policy().variance, next.variance.cwiseMax(o.common.variance_floor).cwiseMin(o.common.variance_ceiling));
+}
+
 TEST(Learners, ImportanceSamplingUsesTheBestK) {
   const Eigen::MatrixXd phi = features(4, 10);
   rt::Rng rng(13);

@@ -41,10 +41,21 @@ struct LatentPolicy {
 Result validate(const LatentPolicy& policy);
 
 // The weighted data of one update: H rollouts of T steps sharing the features.
+// The actions are either held (`actions`: tests, PPCA, a user's own data) or borrowed
+// (`action_views`: a learner's update points at its rollouts' own D × T matrices instead of copying
+// them, 240 kB per update at Fig. 3's size; the rollouts outlive the call). When action_views is
+// non-empty it is the data and `actions` is only storage the views may point into (the Θ φ products
+// of rollouts that came without their actions). The steps read them through rollouts() / action(h).
 struct WeightedActions {
   Eigen::MatrixXd features;              // Φ, P × T, column t is φ_t
   std::vector<Eigen::MatrixXd> actions;  // H matrices D × T, column t is a_t
   Eigen::MatrixXd weights;               // q, H × T, ≥ 0, not all zero
+  std::vector<const Eigen::MatrixXd*> action_views;  // non-owning; see above
+
+  std::size_t rollouts() const { return action_views.empty() ? actions.size() : action_views.size(); }
+  const Eigen::MatrixXd& action(std::size_t h) const {
+    return action_views.empty() ? actions[h] : *action_views[h];
+  }
 };
 
 // Sizes agree, everything finite, q ≥ 0 with Σ q > 0, every φ_t non-zero.
