@@ -21,6 +21,21 @@ Eigen::VectorXd step_weight_over_s(const WeightedActions& data, const Eigen::Vec
   return data.weights.colwise().sum().transpose().cwiseQuotient(s);
 }
 
+// Whether the symmetric `b` certainly has λ_min(b) > ratio · λ_max(b), by one Cholesky instead of
+// its eigenvalues (the mean step's ridge needs them only when this fails). u = max_i Σ_j |b_ij|
+// bounds λ_max from above (Gershgorin); b − 2 ratio u I positive definite (its Cholesky succeeds,
+// a test that rounding can upset only at the level of ε‖b‖, far below ratio · u) then gives
+// λ_min(b) > 2 ratio u − O(ε‖b‖) > ratio λ_max(b). Then the ridge's second term,
+// ratio λ_max − λ_min, is negative and λ = ridge_relative tr/P exactly as the eigenvalues give it.
+bool conditioned_beyond(const Eigen::MatrixXd& b, double ratio) {
+  const double upper = b.cwiseAbs().rowwise().sum().maxCoeff();
+  if (!(upper > 0.0) || !std::isfinite(upper)) return false;
+  Eigen::MatrixXd shifted = b;
+  shifted.diagonal().array() -= 2.0 * ratio * upper;
+  const Eigen::LLT<Eigen::MatrixXd> llt(shifted);
+  return llt.info() == Eigen::Success;
+}
+
 Eigen::VectorXd squared_norms(const Eigen::MatrixXd& features) {
   return features.colwise().squaredNorm().transpose();
 }
@@ -126,12 +141,15 @@ Result update_mean(const WeightedActions& d, const Eigen::MatrixXd& previous_mea
   }
   Eigen::MatrixXd a = weighted_actions * d.features.transpose();
   b = 0.5 * (b + b.transpose());
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(b, Eigen::EigenvaluesOnly);
-  if (eig.info() != Eigen::Success) return Result::failure("mean step: eigen solver failed");
-  const double ev_min = eig.eigenvalues().minCoeff(), ev_max = eig.eigenvalues().maxCoeff();
-  if (!(ev_max > 0.0)) return Result::failure("mean step: singular system (sum of q phi phi^T = 0)");
-  const double lambda = std::max(ridge_relative * b.trace() / static_cast<double>(p),
-                                 ev_max * 1e-10 - ev_min);
+  const double lambda_relative = ridge_relative * b.trace() / static_cast<double>(p);
+  double lambda = lambda_relative;
+  if (!conditioned_beyond(b, 1e-10)) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(b, Eigen::EigenvaluesOnly);
+    if (eig.info() != Eigen::Success) return Result::failure("mean step: eigen solver failed");
+    const double ev_min = eig.eigenvalues().minCoeff(), ev_max = eig.eigenvalues().maxCoeff();
+    if (!(ev_max > 0.0)) return Result::failure("mean step: singular system (sum of q phi phi^T = 0)");
+    lambda = std::max(lambda_relative, ev_max * 1e-10 - ev_min);
+  }
   Eigen::MatrixXd rhs = a;
   if (lambda > 0.0) {
     b.diagonal().array() += lambda;

@@ -148,6 +148,41 @@ TEST(EmSteps, MeanStepRegularisesDeadFeatureTowardPreviousMean) {
   EXPECT_LT((mean.col(2) - previous.col(2)).norm(), 1e-12);
 }
 
+// The ridge's rule λ = max(ridge_relative · tr(B)/P, 1e-10 λ_max(B) − λ_min(B)) on either side of a
+// condition of 1e-10, against the closed form: features that are two orthonormal directions
+// (rotated by 30°), so B = R diag(2, 2c) Rᵀ with the weight c on the second direction's steps, and
+// the reference M = (A + λ M_prev)(B + λ I)⁻¹ solved by full-pivot LU with λ from the known
+// eigenvalues 2 and 2c. c spans well conditioned (λ = 0 without a relative ridge), near the
+// threshold and beyond it (λ > 0).
+TEST(EmSteps, MeanStepRidgeFollowsTheEigenvalueRuleAroundTheConditionThreshold) {
+  rt::Rng rng(23);
+  const double angle = 3.14159265358979323846 / 6.0;
+  Eigen::Matrix2d rot;
+  rot << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
+  for (const double c : {1e-6, 1e-9, 3e-10, 1.5e-10, 4e-11, 1e-11, 1e-13})
+    for (const double relative : {0.0, 1e-12}) {
+      WeightedActions data;
+      data.features.resize(2, 4);
+      data.features << rot.col(0), rot.col(0) * 3.0, rot.col(1) * 0.5, rot.col(1);  // φφᵀ/s: scale-free
+      data.actions = {random_matrix(rng, 2, 4)};
+      data.weights.resize(1, 4);
+      data.weights << 1.0, 1.0, c, c;
+      const Eigen::MatrixXd previous = random_matrix(rng, 2, 2);
+      Eigen::MatrixXd mean;
+      ASSERT_TRUE(update_mean(data, previous, relative, mean).ok) << "c = " << c;
+      const Eigen::Matrix2d b = rot * Eigen::Vector2d(2.0, 2.0 * c).asDiagonal() * rot.transpose();
+      Eigen::Matrix2d a = Eigen::Matrix2d::Zero();
+      for (int t = 0; t < 4; ++t) {
+        const Eigen::Vector2d phi = data.features.col(t);
+        a += data.weights(0, t) / phi.squaredNorm() * data.actions[0].col(t) * phi.transpose();
+      }
+      const double lambda = std::max(relative * (2.0 + 2.0 * c) / 2.0, 1e-10 * 2.0 - 2.0 * c);
+      const Eigen::Matrix2d reference =
+          (Eigen::Matrix2d::Identity() * lambda + b).transpose().fullPivLu().solve((a + lambda * previous).transpose()).transpose();
+      EXPECT_LT((mean - reference).norm(), 1e-5 * reference.norm()) << "c = " << c << ", relative ridge " << relative;
+    }
+}
+
 TEST(EmSteps, PosteriorMomentsEqualBruteForceConditioning) {
   rt::Rng rng(31);
   const int d = 5, n = 3, p = 4;
