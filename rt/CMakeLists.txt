@@ -3,6 +3,16 @@ find_package(Threads REQUIRED)
 
 add_library(lsps_rt STATIC src/realtime.cpp)
 add_library(lsps::rt ALIAS lsps_rt)
+# The executor's per-joint pass for AVX2 beside the baseline one (rt/include/lsps/rt/joint_pass.hpp),
+# chosen at run time: x86-64 host builds only (the cross builds and the firmware use the inline pass).
+option(LSPS_RT_AVX2 "Build the executor's AVX2 per-joint pass (x86-64; used when the CPU has AVX2)" ON)
+if(LSPS_RT_AVX2 AND NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64)$"
+   AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_sources(lsps_rt PRIVATE src/joint_pass_avx2.cpp src/cpu_features.cpp)
+  # AVX2 without FMA: a fused multiply-add would round increment * previous + action differently.
+  set_source_files_properties(src/joint_pass_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mno-fma")
+  target_compile_definitions(lsps_rt PUBLIC LSPS_RT_AVX2_JOINT_PASS)
+endif()
 set_target_properties(lsps_rt PROPERTIES EXPORT_NAME rt)
 target_include_directories(lsps_rt PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

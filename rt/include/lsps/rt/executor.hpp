@@ -24,9 +24,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include "lsps/rt/episode_params.hpp"
 #include "lsps/rt/executor_model.hpp"
+#include "lsps/rt/joint_pass.hpp"
 #include "lsps/rt/rollout_record.hpp"
 #include "lsps/rt/spsc_queue.hpp"
 
@@ -96,6 +98,9 @@ class Executor {
     last_cmd_ = initial_q_cmd_rad;
     // Largest change of the command per tick (+inf where there is no rate limit).
     max_step_ = model.velocity_max_rad_s * model.period_s;
+#if defined(LSPS_RT_AVX2_JOINT_PASS)
+    if constexpr (std::is_same_v<Scalar, double>) fast_pass_ = best_joint_pass();
+#endif
     phase_ = Phase::kReturning;
     record_ = nullptr;
     params_ = nullptr;
@@ -209,55 +214,23 @@ class Executor {
       phase_ = Phase::kReturning;
       return TickStatus::kEpisodeDone;
     }
-    // One fused, branch-free pass over the joints (a tick touches each joint's data once):
-    // target = a_t or q_{t-1} + a_t; a non-finite target holds the joint; the rate limit around
-    // the previous command, then the position limits, each counted; the record's two rows (the
-    // command and the measurement: the raw action is the plan's, which the learner kept).
-    // Selects and min/max instead of branches: the compiler emits conditional moves (or SIMD
-    // blends), so the cost does not depend on which joints clamp.
-    const Scalar increment = model_->action_mode == ActionMode::kIncrement ? Scalar(1) : Scalar(0);
-    const Scalar* action = params_->actions.row(step_).data();
-    const Scalar* max_step = max_step_.data();
-    const Scalar* pos_min = model_->position_min_rad.data();
-    const Scalar* pos_max = model_->position_max_rad.data();
-    const Scalar* meas = q_meas_rad.data();
-    Scalar* last = last_cmd_.data();
-    Scalar* cmd_row = r.q_cmd_rad.row(step_).data();
-    Scalar* meas_row = r.q_meas_rad.row(step_).data();
-    const int joints = model_->size.joints;
-    // The joints are independent and the arrays do not overlap: vectorise (-fopenmp-simd, which
-    // lsps::rt carries in its usage requirements; the pass is correct without it, only slower).
-    // Each joint's interventions go to a flag word (a reduction inside the vector loop costs more
-    // than the loop); the flags are summed after it. Written so that GCC vectorises it for baseline
-    // x86-64 (SSE2) too: the clamps are the selects std::max/std::min make, spelled out (its
-    // if-conversion gave up on the reference-returning calls: "control flow in loop"), and the
-    // flag word is a Scalar of the doubles' width (an integer word beside doubles left SSE2
-    // without a vector type): counts below 256 in three fields, so the sum is exact in a float too.
-    Scalar* flags = flags_;
-#if defined(_OPENMP) || defined(LSPS_RT_OPENMP_SIMD)
-#pragma omp simd
-#endif
-    for (int j = 0; j < joints; ++j) {
-      const Scalar previous = last[j];
-      Scalar target = increment * previous + action[j];
-      // x − x is 0 exactly when x is finite (this code is never built with -ffast-math).
-      const bool finite = (target - target) == Scalar(0);
-      target = finite ? target : previous;
-      const Scalar lower = previous - max_step[j];
-      const Scalar upper = previous + max_step[j];
-      Scalar rate_limited = target < lower ? lower : target;  // std::max(target, lower)
-      rate_limited = upper < rate_limited ? upper : rate_limited;  // std::min(·, upper)
-      Scalar limited = rate_limited < pos_min[j] ? pos_min[j] : rate_limited;
-      limited = pos_max[j] < limited ? pos_max[j] : limited;
-      flags[j] = (finite ? Scalar(0) : Scalar(1)) + (rate_limited != target ? Scalar(256) : Scalar(0)) +
-                 (limited != rate_limited ? Scalar(65536) : Scalar(0));
-      last[j] = limited;
-      cmd_row[j] = limited;
-      meas_row[j] = meas[j];
-    }
-    Scalar packed_sum = 0;  // three 8-bit counts (fewer than 256 joints each)
-    for (int j = 0; j < joints; ++j) packed_sum += flags[j];
-    const auto packed = static_cast<std::uint32_t>(packed_sum);
+    // One fused, branch-free pass over the joints (a tick touches each joint's data once;
+    // joint_pass.hpp): the command and the record's two rows (the raw action is the plan's, which
+    // the learner kept), and the interventions counted. The AVX2 build of the pass when init found
+    // it (doubles on x86-64), else the inline baseline one.
+    JointPassArgs<Scalar> io;
+    io.action = params_->actions.row(step_).data();
+    io.max_step = max_step_.data();
+    io.pos_min = model_->position_min_rad.data();
+    io.pos_max = model_->position_max_rad.data();
+    io.meas = q_meas_rad.data();
+    io.last = last_cmd_.data();
+    io.cmd_row = r.q_cmd_rad.row(step_).data();
+    io.meas_row = r.q_meas_rad.row(step_).data();
+    io.flags = flags_;
+    io.joints = model_->size.joints;
+    io.increment = model_->action_mode == ActionMode::kIncrement ? Scalar(1) : Scalar(0);
+    const std::uint32_t packed = run_joint_pass(io);
     const std::uint32_t nonfinite = packed & 0xffu, rate_clamped = (packed >> 8) & 0xffu,
                         position_clamped = (packed >> 16) & 0xffu;
     r.velocity_clamps += rate_clamped;
@@ -269,6 +242,14 @@ class Executor {
     r.rewards(step_) = Scalar(0);  // observed at the next tick (or never, if the episode aborts)
     r.steps = ++step_;
     return TickStatus::kRunning;
+  }
+
+  std::uint32_t run_joint_pass(const JointPassArgs<Scalar>& io) const noexcept {
+#if defined(LSPS_RT_AVX2_JOINT_PASS)
+    if constexpr (std::is_same_v<Scalar, double>)
+      if (fast_pass_ != nullptr) return fast_pass_(io);
+#endif
+    return joint_pass<Scalar>(io);
   }
 
   void store_reward(Scalar& slot, Scalar value) noexcept {
@@ -360,6 +341,9 @@ class Executor {
   // Per joint, this tick's interventions as three 8-bit fields (non-finite, rate, position).
   static_assert(Cap::kMaxJoints < 256, "Executor: the per-tick clamp counts are packed 8-bit fields");
   Scalar flags_[Cap::kMaxJoints] = {};
+#if defined(LSPS_RT_AVX2_JOINT_PASS)
+  JointPassFn fast_pass_ = nullptr;  // the AVX2 pass, when the CPU has it (doubles only)
+#endif
   JointVector max_step_;
   JointVector last_cmd_;
   Phase phase_ = Phase::kHolding;
