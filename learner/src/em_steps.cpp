@@ -137,7 +137,10 @@ Result update_mean(const WeightedActions& d, const Eigen::MatrixXd& previous_mea
   Eigen::RowVectorXd scale(d.features.cols());
   for (std::size_t h = 0; h < d.rollouts(); ++h) {
     scale = d.weights.row(static_cast<Eigen::Index>(h)).cwiseProduct(inv_s);
-    weighted_actions.array() += d.action(h).array().rowwise() * scale.array();
+    // Column by column (an axpy Eigen vectorises; the rowwise-broadcast form compiled to a scalar
+    // loop): the same multiply and add per entry, so the same result.
+    const Eigen::MatrixXd& a_h = d.action(h);
+    for (Eigen::Index t = 0; t < a_h.cols(); ++t) weighted_actions.col(t) += scale(t) * a_h.col(t);
   }
   Eigen::MatrixXd a = weighted_actions * d.features.transpose();
   b = 0.5 * (b + b.transpose());
@@ -219,8 +222,11 @@ Result projection_and_variance(const WeightedActions& d, NoiseModel noise, const
   for (Eigen::Index c = 0; c < used; ++c) {
     const Eigen::Index h = weighted[static_cast<std::size_t>(c)];
     const Eigen::ArrayXd sqrt_w = (d.weights.row(h).transpose().array() / s.array()).sqrt();
-    scaled.middleCols(c * steps, steps).array() =
-        (d.action(static_cast<std::size_t>(h)) - mean_phi).array().rowwise() * sqrt_w.transpose();
+    // Column by column (Eigen vectorises it; the rowwise-broadcast form compiled to a scalar loop):
+    // the same subtraction and product per entry.
+    const Eigen::MatrixXd& a_h = d.action(static_cast<std::size_t>(h));
+    for (Eigen::Index t = 0; t < steps; ++t)
+      scaled.col(c * steps + t) = (a_h.col(t) - mean_phi.col(t)) * sqrt_w(t);
   }
   Eigen::MatrixXd scatter;
   detail::syrk_lower(1.0, scaled, 0.0, scatter);
