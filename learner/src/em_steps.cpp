@@ -100,12 +100,10 @@ Result validate(const WeightedActions& d, ActionValues action_values) {
   if (!finite(d.features)) return Result::failure("non-finite features");
   if ((d.features.colwise().squaredNorm().array() <= 0.0).any())
     return Result::failure("a feature vector is zero (phi^T phi = 0)");
-  if (!d.action_views.empty() && d.action_views.front() == nullptr)
-    return Result::failure("rollout 0: no actions (null view)");
+  for (std::size_t i = 0; i < d.action_views.size(); ++i)
+    if (d.action_views[i] == nullptr) return Result::failure("rollout " + std::to_string(i) + ": no actions (null view)");
   const Eigen::Index joints = d.action(0).rows();
   for (Eigen::Index i = 0; i < h; ++i) {
-    if (!d.action_views.empty() && d.action_views[static_cast<std::size_t>(i)] == nullptr)
-      return Result::failure("rollout " + std::to_string(i) + ": no actions (null view)");
     const Eigen::MatrixXd& a = d.action(static_cast<std::size_t>(i));
     if (a.rows() != joints || a.cols() != t)
       return Result::failure("rollout " + std::to_string(i) + ": actions have the wrong size");
