@@ -52,6 +52,7 @@ std::vector<Field> fields(Settings& s) {
       {"learner", "residual_mean", &s.learner.residual_mean, "new (= updated) | old (= sampling): mean of the W/variance residuals (M after eq. 19, or the sampling M)"},
       {"learner", "guard_fraction", &s.learner.guard_fraction, "back to the best evaluated policy when an evaluation returns < this x the best (0 = off)"},
       {"learner", "elitist_mean", &s.learner.elitist_mean, "the mean is the best rollout's theta seen so far (W and variances from the EM; deterministic plants)"},
+      {"learner", "mirrored_sampling", &s.learner.mirrored_sampling, "antithetic sampling: every second rollout of a policy is the mirror M - (W Z^T + E) of the one before"},
       {"learner", "exploration_rate", &s.learner.exploration_rate, "learning rate of each joint's exploration variance, in (0, 1]: v = v_old^(1-rate) v_EM^rate (1 = the paper's EM)"},
       {"learner", "mean_ridge", &s.learner.mean_ridge, "eq. 19 ridge / (tr/P) (0 = only if ill-conditioned)"},
       {"learner", "ard", &s.learner.ard, "PePPcEr: ARD prior prunes latent directions (start at policy.latent = n_max)"},
@@ -281,6 +282,9 @@ void validate(const Settings& s) {
           "power-adaptive-joint (" + s.run.algorithm + " has no guard)");
   require(!s.learner.elitist_mean || is_reward_weighted(a),
           "setting learner.elitist_mean needs run.algorithm peppcer, peppcer-diag, power or "
+          "power-adaptive-joint (" + s.run.algorithm + " does not use it)");
+  require(!s.learner.mirrored_sampling || is_reward_weighted(a),
+          "setting learner.mirrored_sampling needs run.algorithm peppcer, peppcer-diag, power or "
           "power-adaptive-joint (" + s.run.algorithm + " does not use it)");
   require(s.learner.exploration_rate > 0.0 && s.learner.exploration_rate <= 1.0,
           "setting learner.exploration_rate must be in (0, 1]");

@@ -1,7 +1,7 @@
 #include "lsps/learner/em_steps.hpp"
 
 #include "blas_products.hpp"
-#include "lsps/learner/finite.hpp"
+#include "lsps/rt/finite.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -13,8 +13,6 @@
 
 namespace lsps::learner {
 namespace {
-
-bool finite(const Eigen::MatrixXd& m) { return all_finite(m); }
 
 // Σ_h Σ_t q_{h,t}/s_t over each step: the per-step weight the mean step gives φ_t φ_tᵀ.
 Eigen::VectorXd step_weight_over_s(const WeightedActions& data, const Eigen::VectorXd& s) {
@@ -80,7 +78,7 @@ Result validate(const LatentPolicy& p) {
     return Result::failure("policy: W has " + std::to_string(p.projection.rows()) +
                            " rows, M has " + std::to_string(p.mean.rows()));
   if (p.variance.size() != p.mean.rows()) return Result::failure("policy: variance size != joints");
-  if (!finite(p.mean) || !finite(p.projection) || !p.variance.allFinite())
+  if (!rt::all_finite(p.mean) || !rt::all_finite(p.projection) || !rt::all_finite(p.variance))
     return Result::failure("policy: non-finite parameter");
   if ((p.variance.array() <= 0.0).any()) return Result::failure("policy: variance must be > 0");
   return Result::success();
@@ -97,7 +95,7 @@ Result validate(const WeightedActions& d, ActionValues action_values) {
     return Result::failure("weights are " + std::to_string(d.weights.rows()) + "x" +
                            std::to_string(d.weights.cols()) + ", expected " + std::to_string(h) +
                            "x" + std::to_string(t));
-  if (!finite(d.features)) return Result::failure("non-finite features");
+  if (!rt::all_finite(d.features)) return Result::failure("non-finite features");
   if ((d.features.colwise().squaredNorm().array() <= 0.0).any())
     return Result::failure("a feature vector is zero (phi^T phi = 0)");
   for (std::size_t i = 0; i < d.action_views.size(); ++i)
@@ -107,10 +105,10 @@ Result validate(const WeightedActions& d, ActionValues action_values) {
     const Eigen::MatrixXd& a = d.action(static_cast<std::size_t>(i));
     if (a.rows() != joints || a.cols() != t)
       return Result::failure("rollout " + std::to_string(i) + ": actions have the wrong size");
-    if (action_values == ActionValues::kCheck && !finite(a))
+    if (action_values == ActionValues::kCheck && !rt::all_finite(a))
       return Result::failure("rollout " + std::to_string(i) + ": non-finite action");
   }
-  if (!finite(d.weights)) return Result::failure("non-finite weight (NaN/Inf reward?)");
+  if (!rt::all_finite(d.weights)) return Result::failure("non-finite weight (NaN/Inf reward?)");
   if ((d.weights.array() < 0.0).any()) return Result::failure("negative weight");
   if (!(d.weights.sum() > 0.0)) return Result::failure("all weights are zero");
   return Result::success();
@@ -159,7 +157,7 @@ Result update_mean(const WeightedActions& d, const Eigen::MatrixXd& previous_mea
   Eigen::LLT<Eigen::MatrixXd> llt(b);
   if (llt.info() != Eigen::Success) return Result::failure("mean step: singular system");
   Eigen::MatrixXd m = llt.solve(rhs.transpose()).transpose();  // B symmetric: M = rhs B⁻¹
-  if (!finite(m)) return Result::failure("mean step: non-finite result");
+  if (!rt::all_finite(m)) return Result::failure("mean step: non-finite result");
   mean = std::move(m);
   return Result::success();
 }
@@ -274,7 +272,7 @@ Result projection_and_variance(const WeightedActions& d, NoiseModel noise, const
         for (Eigen::Index a = 0; a < m; ++a) next.projection(j, active[static_cast<std::size_t>(a)]) = row(a);
       }
     }
-    if (!finite(next.projection)) return Result::failure("W step: non-finite result");
+    if (!rt::all_finite(next.projection)) return Result::failure("W step: non-finite result");
   } else {
     next.projection.resize(joints, 0);
   }

@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "lsps/learner/finite.hpp"
+#include "lsps/rt/finite.hpp"
 #include "lsps/rt/sampling.hpp"
 
 namespace lsps::learner {
@@ -68,9 +68,23 @@ void RewardWeightedLearner::refresh_rt_policy() {
 }
 
 Result RewardWeightedLearner::propose(rt::Rng& rng, EpisodeParams& out) {
+  if (options_.mirrored_sampling && mirror_pending_ && mirror_version_ == rt_policy_.version) {
+    mirror_pending_ = false;
+    const rt::Status st = rt::mirror_episode(rt_policy_, mirror_source_, next_episode_id_, out);
+    if (!rt::ok(st)) return Result::failure(std::string("mirror_episode: ") + rt::to_string(st));
+    ++next_episode_id_;
+    return Result::success();
+  }
   const rt::Status st = rt::sample_episode(rt_policy_, rng, next_episode_id_, out);
   if (!rt::ok(st)) return Result::failure(std::string("sample_episode: ") + rt::to_string(st));
   ++next_episode_id_;
+  if (options_.mirrored_sampling) {
+    mirror_source_.size = out.size;
+    mirror_source_.latent_z = out.latent_z;
+    mirror_source_.noise_e = out.noise_e;
+    mirror_pending_ = true;
+    mirror_version_ = rt_policy_.version;
+  }
   return Result::success();
 }
 
@@ -95,15 +109,15 @@ Result prepare_weighted_actions(const RolloutBatch& batch, const Eigen::MatrixXd
       return Result::failure(who() + ": theta is " + std::to_string(r.theta.rows()) + "x" +
                              std::to_string(r.theta.cols()) + ", expected " +
                              std::to_string(joints) + "x" + std::to_string(p));
-    if (!all_finite(r.theta)) return Result::failure(who() + ": non-finite theta");
+    if (!rt::all_finite(r.theta)) return Result::failure(who() + ": non-finite theta");
     if (r.actions.size() != 0 && (r.actions.rows() != joints || r.actions.cols() != t_steps))
       return Result::failure(who() + ": actions must be D x T");
-    if (r.actions.size() != 0 && !all_finite(r.actions))
+    if (r.actions.size() != 0 && !rt::all_finite(r.actions))
       return Result::failure(who() + ": non-finite action");
     if (r.rewards.size() != t_steps)
       return Result::failure(who() + ": " + std::to_string(r.rewards.size()) + " rewards, expected " +
                              std::to_string(t_steps));
-    if (!r.rewards.allFinite() || !std::isfinite(r.terminal_reward))
+    if (!rt::all_finite(r.rewards) || !std::isfinite(r.terminal_reward))
       return Result::failure(who() + ": non-finite reward");
     valid.push_back(&r);
   }
@@ -134,7 +148,7 @@ Result prepare_weighted_actions(const RolloutBatch& batch, const Eigen::MatrixXd
     } else {
       Eigen::MatrixXd& product = d.actions[next_product++];
       product.noalias() = r->theta * features;
-      if (!all_finite(product))
+      if (!rt::all_finite(product))
         return Result::failure("episode " + std::to_string(r->episode_id) + ": theta phi is not finite");
       d.action_views[i] = &product;
     }

@@ -7,7 +7,6 @@
 #include <limits>
 
 #include "lsps/learner/em_steps.hpp"
-#include "lsps/learner/finite.hpp"
 #include "reference.hpp"
 
 namespace lsps::learner {
@@ -340,44 +339,6 @@ TEST(EmSteps, RejectsBadData) {
   bad.weights.resize(0, 5);
   EXPECT_FALSE(update_mean(bad, prev, 0.0, mean).ok);
   EXPECT_EQ(mean.size(), 0);  // never written on failure
-}
-
-// The branch-free finiteness check against std::isfinite entry by entry: every size from 0 to 40
-// (the vector loop's remainders), a non-finite value (NaN, +inf, −inf) at every position, and the
-// finite extremes (largest, smallest subnormal, −0), whose x − x is still 0.
-TEST(Finite, AllFiniteAgreesWithIsfiniteAtEveryPositionAndSize) {
-  const double kBad[] = {std::nan(""), std::numeric_limits<double>::infinity(),
-                         -std::numeric_limits<double>::infinity()};
-  const double kEdge[] = {std::numeric_limits<double>::max(), -std::numeric_limits<double>::max(),
-                          std::numeric_limits<double>::denorm_min(), -0.0};
-  const auto reference = [](const Eigen::MatrixXd& m) {
-    for (Eigen::Index i = 0; i < m.size(); ++i)
-      if (!std::isfinite(m.data()[i])) return false;
-    return true;
-  };
-  rt::Rng rng(7);
-  for (int n = 0; n <= 40; ++n) {
-    Eigen::MatrixXd m = random_matrix(rng, 1, n, 1e3);
-    if (n > 0) m(0, n - 1) = kEdge[n % 4];
-    ASSERT_TRUE(reference(m));
-    EXPECT_TRUE(all_finite(m)) << "n = " << n;
-    for (int at = 0; at < n; ++at)
-      for (double bad : kBad) {
-        Eigen::MatrixXd b = m;
-        b(0, at) = bad;
-        ASSERT_FALSE(reference(b));
-        EXPECT_FALSE(all_finite(b)) << "n = " << n << ", at " << at << ", value " << bad;
-      }
-  }
-  // Matrices (column-major, every entry reached) and vectors.
-  Eigen::MatrixXd m = random_matrix(rng, 7, 9);
-  EXPECT_TRUE(all_finite(m));
-  m(6, 3) = std::nan("");
-  EXPECT_FALSE(all_finite(m));
-  Eigen::VectorXd v = Eigen::VectorXd::Constant(13, 2.0);
-  EXPECT_TRUE(all_finite(v));
-  v(12) = -std::numeric_limits<double>::infinity();
-  EXPECT_FALSE(all_finite(v));
 }
 
 // Borrowed actions (action_views, as a learner's update passes them) give what the same actions

@@ -440,6 +440,77 @@ TEST(Learners, ElitistMeanIsTheBestRolloutSoFarAndLeavesTheEmsExploration) {
   }
 }
 
+// mirrored_sampling: proposals come in pairs whose Z and E are exact negatives (Θ₁ + Θ₂ = 2M to
+// rounding), the first of each pair is what the unmirrored learner draws with the same generator
+// state, an odd batch's unpaired draw is not mirrored after the update (the pair would straddle two
+// policies), and ids stay unique. Over many pairs each sample's spread is eq. 9's: the empirical
+// covariance of one Θ entry against W Wᵀ + σ² I's.
+TEST(Learners, MirroredSamplingProposesPairsAboutTheMeanAndNeverAcrossAnUpdate) {
+  const Eigen::MatrixXd phi = features(5, 10);
+  rt::Rng init(5);
+  const Toy toy{phi, random_matrix(init, 4, 5)};
+  PeppcerOptions o = peppcer_options();
+  o.common.rollouts_per_update = 7;
+  const LatentPolicy start = random_initial_policy(random_matrix(init, 4, 5), 2, 0.3, 0.2, 11);
+  PeppcerOptions mirrored_options = o;
+  mirrored_options.common.mirrored_sampling = true;
+  Peppcer mirrored(phi, start, mirrored_options), plain(phi, start, o);
+  rt::Rng a(31), b(31);
+  EpisodeParams first, second, fresh;
+  ASSERT_TRUE(mirrored.propose(a, first).ok);
+  ASSERT_TRUE(plain.propose(b, fresh).ok);
+  EXPECT_EQ(first.theta, fresh.theta);  // the first of a pair is the ordinary draw
+  const rt::Rng before_mirror = a;
+  ASSERT_TRUE(mirrored.propose(a, second).ok);
+  rt::Rng untouched = before_mirror;
+  EXPECT_EQ(a.normal(), untouched.normal()) << "a mirror draws no random numbers";
+  EXPECT_EQ(second.latent_z, (-first.latent_z).eval());
+  EXPECT_EQ(second.noise_e, (-first.noise_e).eval());
+  EXPECT_LT((first.theta + second.theta - 2.0 * start.mean).cwiseAbs().maxCoeff(), 1e-14);
+  EXPECT_GT((second.theta - first.theta).norm(), 0.1);
+  EXPECT_EQ(second.episode_id, first.episode_id + 1);
+  EXPECT_FALSE(second.evaluation);
+
+  // An odd batch: 3 pairs and one unpaired draw, then an update; the next proposal is a fresh draw
+  // from the new policy (its Z is not the negative of the unpaired one's).
+  RolloutBatch batch;
+  batch.push_back(toy.run(first));
+  batch.push_back(toy.run(second));
+  EpisodeParams ep, unpaired;
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_TRUE(mirrored.propose(a, ep).ok);
+    batch.push_back(toy.run(ep));
+  }
+  unpaired = ep;
+  ASSERT_TRUE(mirrored.update(batch).ok);
+  EpisodeParams after;
+  ASSERT_TRUE(mirrored.propose(a, after).ok);
+  EXPECT_NE(after.latent_z, (-unpaired.latent_z).eval());
+  EXPECT_EQ(after.episode_id, unpaired.episode_id + 1);
+  EpisodeParams after_mirror;
+  ASSERT_TRUE(mirrored.propose(a, after_mirror).ok);
+  EXPECT_EQ(after_mirror.latent_z, (-after.latent_z).eval());
+
+  // Each sample, first or second of its pair, is a draw of N(M, W Wᵀ + σ² I) per column of Θ: the
+  // covariance of entries (0, 0) and (1, 0) over the seconds alone against the closed form.
+  const LatentPolicy& pol = mirrored.policy();
+  const double cov00 = pol.projection.row(0).squaredNorm() + pol.variance(0);
+  const double cov01 = pol.projection.row(0).dot(pol.projection.row(1));
+  const int pairs = 40000;
+  double s00 = 0.0, s01 = 0.0;
+  for (int i = 0; i < pairs; ++i) {
+    ASSERT_TRUE(mirrored.propose(a, first).ok);
+    ASSERT_TRUE(mirrored.propose(a, second).ok);
+    const double x0 = second.theta(0, 0) - pol.mean(0, 0), x1 = second.theta(1, 0) - pol.mean(1, 0);
+    s00 += x0 * x0;
+    s01 += x0 * x1;
+  }
+  // 5 standard errors of a variance estimate (√(2/n) σ²) and of a covariance (√((σ₀²σ₁² + c²)/n)).
+  const double cov11 = pol.projection.row(1).squaredNorm() + pol.variance(1);
+  EXPECT_NEAR(s00 / pairs, cov00, 5.0 * std::sqrt(2.0 / pairs) * cov00);
+  EXPECT_NEAR(s01 / pairs, cov01, 5.0 * std::sqrt((cov00 * cov11 + cov01 * cov01) / pairs));
+}
+
 TEST(Learners, PpcaInitialisationRecoversAKnownModel) {
   const int d = 6, p = 5, t = 40, n = 2, demos = 400;
   const Eigen::MatrixXd phi = features(p, t);

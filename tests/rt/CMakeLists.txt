@@ -1,5 +1,5 @@
 lsps_add_gtest(lsps_rt_unit_tests
-  SOURCES test_rng.cpp test_features.cpp test_sampling_statistics.cpp test_executor.cpp test_joint_pass.cpp
+  SOURCES test_rng.cpp test_finite.cpp test_features.cpp test_sampling_statistics.cpp test_executor.cpp test_joint_pass.cpp
           test_periodic_loop.cpp test_latency_stats.cpp test_config_errors.cpp
   LIBS lsps::rt lsps_test_support)
 target_compile_options(lsps_rt_unit_tests PRIVATE -fno-exceptions -fno-rtti)

@@ -122,3 +122,29 @@ TEST(SamplingStatistics, InvalidPolicyIsRejectedAndOutputUntouched) {
   policy.mean(0, 0) = std::nan("");
   EXPECT_EQ(lsps::rt::sample_episode(policy, rng, 9, ep), Status::kNonFinite);
 }
+
+// mirror_episode: Θ' = M − W Zᵀ − E recomposed from the negated Z and E; a source of another size,
+// or the output itself as the source, is refused and leaves the output as it was.
+TEST(SamplingStatistics, MirrorEpisodeNegatesTheNoiseAboutTheMeanAndRefusesAMismatchedSource) {
+  const auto policy = make_policy(4, 3, 2, false);
+  lsps::rt::Rng rng(9);
+  lsps::rt::EpisodeParams<Cap> drawn, mirror;
+  ASSERT_EQ(lsps::rt::sample_episode(policy, rng, 1, drawn), Status::kOk);
+  ASSERT_EQ(lsps::rt::mirror_episode(policy, drawn, 2, mirror), Status::kOk);
+  EXPECT_EQ(mirror.episode_id, 2u);
+  EXPECT_EQ(Eigen::MatrixXd(mirror.latent_z), -Eigen::MatrixXd(drawn.latent_z));
+  EXPECT_EQ(Eigen::MatrixXd(mirror.noise_e), -Eigen::MatrixXd(drawn.noise_e));
+  const Eigen::MatrixXd expected = Eigen::MatrixXd(policy.mean) -
+                                   Eigen::MatrixXd(policy.projection) * Eigen::MatrixXd(drawn.latent_z).transpose() -
+                                   Eigen::MatrixXd(drawn.noise_e);
+  EXPECT_LT((expected - Eigen::MatrixXd(mirror.theta)).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_GT((Eigen::MatrixXd(mirror.theta) - Eigen::MatrixXd(drawn.theta)).norm(), 0.1);
+
+  const auto other = make_policy(4, 3, 1, false);  // another latent size
+  lsps::rt::EpisodeParams<Cap> untouched = mirror;
+  EXPECT_EQ(lsps::rt::mirror_episode(other, drawn, 3, mirror), Status::kInvalidSize);
+  EXPECT_EQ(mirror.episode_id, 2u);
+  EXPECT_EQ(Eigen::MatrixXd(mirror.theta), Eigen::MatrixXd(untouched.theta));
+  EXPECT_EQ(lsps::rt::mirror_episode(policy, mirror, 4, mirror), Status::kInvalidSize);
+  EXPECT_EQ(mirror.episode_id, 2u);
+}

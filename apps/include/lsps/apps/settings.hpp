@@ -51,6 +51,7 @@ struct LearnerSettings {
   // learners as the guard.
   double exploration_rate = 1.0;
   bool elitist_mean = false;  // RewardWeightedOptions::elitist_mean: the mean is the best rollout's Θ so far
+  bool mirrored_sampling = false;  // RewardWeightedOptions::mirrored_sampling: proposals in pairs M ± noise
   // Conventions that change results (learner/README.md). residual_mean: the mean the W/σ² steps'
   // residuals a − Mφ use — "updated" (M_new of eq. 19: the ECM order, monotone) or "sampling"
   // (M_old, the mean the batch was drawn around: Algorithm 1 as printed, PoWER's ε).

@@ -52,6 +52,14 @@ struct RewardWeightedOptions {
   // over), and the guard could only restore after the evaluation had fallen. On a plant whose
   // returns are noisy it follows a lucky rollout: keep it off there.
   bool elitist_mean = false;
+  // Mirrored (antithetic) sampling (off = the paper's independent draws): every second proposal of
+  // a policy is the mirror of the one before it, Z → −Z and E → −E (rt::mirror_episode), so a batch
+  // is pairs Θ = M ± (W Zᵀ + E). Each sample is still a draw of eq. 9's Gaussian, so the EM's
+  // weighted steps and the importance sampling are unchanged; what changes is that each direction
+  // is tried both ways, and the better side of it wins the weight (Brockhoff et al., "Mirrored
+  // sampling and sequential selection for evolution strategies", 2010). A pair is never split
+  // across an update: the first proposal after one is a fresh draw.
+  bool mirrored_sampling = false;
 };
 
 // The damped exploration step of RewardWeightedOptions::exploration_rate on one candidate: scales
@@ -99,6 +107,11 @@ class RewardWeightedLearner : public Learner {
   rt::PolicyParams<Cap> rt_policy_;
   std::uint64_t version_ = 0;
   std::uint64_t next_episode_id_ = 1;
+  // mirrored_sampling: the last fresh draw, and whether its mirror is still to be proposed (only
+  // while the policy it was drawn from, version mirror_version_, is in force).
+  EpisodeParams mirror_source_;
+  bool mirror_pending_ = false;
+  std::uint64_t mirror_version_ = 0;
   // The guard's record: the best evaluated policy and its return; at_best_ while the policy in force
   // is that one (recorded or restored, no update since), so that a lower re-measurement of it (noise
   // on a robot) lowers the record instead of rejecting the same policy; restore_pending_ after a

@@ -50,13 +50,9 @@ inline std::uint32_t joint_pass(const JointPassArgs<Scalar>& io) noexcept {
   const int joints = io.joints;
   // The joints are independent and the arrays do not overlap: vectorise (-fopenmp-simd, which
   // lsps::rt carries in its usage requirements; the pass is correct without it, only slower).
-  // Each joint's interventions go to a flag word (a reduction inside the vector loop costs more
-  // than the loop); the flags are summed after it. Written so that GCC vectorises it for baseline
-  // x86-64 (SSE2) too: the clamps are the selects std::max/std::min make, spelled out (its
-  // if-conversion gave up on the reference-returning calls: "control flow in loop"), and the
-  // flag word is a Scalar of the doubles' width (an integer word beside doubles left SSE2
-  // without a vector type): counts below 256 in three fields, so the sum is exact in a float too.
-  // Selects instead of branches: the cost does not depend on which joints clamp.
+  // Selects instead of branches, and interventions into a per-joint flag word summed after the
+  // loop, written so that GCC vectorises it for baseline SSE2 too: rt/README.md, "Why the per-joint
+  // pass is spelled out".
 #if defined(_OPENMP) || defined(LSPS_RT_OPENMP_SIMD)
 #pragma omp simd
 #endif

@@ -4,10 +4,10 @@
 // contributions (W = 0); CMA-ES proposes Θ directly and does not use this type on the RT side.
 #pragma once
 
-#include <cmath>
 #include <cstdint>
 
 #include "lsps/rt/capacity.hpp"
+#include "lsps/rt/finite.hpp"
 #include "lsps/rt/status.hpp"
 
 namespace lsps::rt {
@@ -25,14 +25,6 @@ Status check_size(const PolicySize& size) noexcept {
       size.latent > Cap::kMaxLatent)
     return Status::kExceedsCapacity;
   return Status::kOk;
-}
-
-template <class Derived>
-bool all_finite(const Eigen::DenseBase<Derived>& m) noexcept {
-  for (Eigen::Index c = 0; c < m.cols(); ++c)
-    for (Eigen::Index r = 0; r < m.rows(); ++r)
-      if (!std::isfinite(static_cast<double>(m(r, c)))) return false;
-  return true;
 }
 
 template <class Cap>

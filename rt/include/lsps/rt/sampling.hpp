@@ -33,6 +33,33 @@ Status sample_episode(const PolicyParams<Cap>& policy, Rng& rng, std::uint64_t e
   return Status::kOk;
 }
 
+// The mirror of an episode drawn from the same policy (antithetic sampling): Z' = −Z, E' = −E, so
+// Θ' = M − W Zᵀ − E. Each of the pair is a draw of eq. 9's Gaussian (it is symmetric about M);
+// together they hold the mean's position exactly, so a batch of pairs spends its selection on the
+// directions the reward tells apart, not on where the noise happened to centre. `drawn` must come
+// from `policy` (same sizes; checked) and must not be `out`.
+template <class Cap>
+Status mirror_episode(const PolicyParams<Cap>& policy, const EpisodeParams<Cap>& drawn,
+                      std::uint64_t episode_id, EpisodeParams<Cap>& out) noexcept {
+  const Status st = policy.validate();
+  if (!ok(st)) return st;
+  const PolicySize& s = policy.size;
+  if (&drawn == &out || drawn.size.joints != s.joints || drawn.size.features != s.features ||
+      drawn.size.latent != s.latent || drawn.latent_z.rows() != s.features ||
+      drawn.latent_z.cols() != s.latent || drawn.noise_e.rows() != s.joints ||
+      drawn.noise_e.cols() != s.features)
+    return Status::kInvalidSize;
+  out.resize(s);
+  out.episode_id = episode_id;
+  out.policy_version = policy.version;
+  out.evaluation = false;
+  out.latent_z = -drawn.latent_z;
+  out.noise_e = -drawn.noise_e;
+  out.theta = policy.mean + out.noise_e;
+  if (s.latent > 0) out.theta.noalias() += policy.projection * out.latent_z.transpose();
+  return Status::kOk;
+}
+
 // The noise-free mean policy Θ = M, for evaluation episodes.
 template <class Cap>
 Status mean_episode(const PolicyParams<Cap>& policy, std::uint64_t episode_id,
