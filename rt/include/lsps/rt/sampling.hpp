@@ -11,6 +11,15 @@
 
 namespace lsps::rt {
 
+namespace detail {
+// Θ = M + E + W Zᵀ from the episode's own Z and E (in that order, so every sampler rounds alike).
+template <class Cap>
+void compose_theta(const PolicyParams<Cap>& policy, EpisodeParams<Cap>& out) noexcept {
+  out.theta = policy.mean + out.noise_e;
+  if (policy.size.latent > 0) out.theta.noalias() += policy.projection * out.latent_z.transpose();
+}
+}  // namespace detail
+
 template <class Cap>
 Status sample_episode(const PolicyParams<Cap>& policy, Rng& rng, std::uint64_t episode_id,
                       EpisodeParams<Cap>& out) noexcept {
@@ -28,8 +37,7 @@ Status sample_episode(const PolicyParams<Cap>& policy, Rng& rng, std::uint64_t e
     for (int r = 0; r < s.joints; ++r)
       out.noise_e(r, c) = static_cast<Scalar>(std::sqrt(static_cast<double>(policy.variance(r))) *
                                               rng.normal());
-  out.theta = policy.mean + out.noise_e;
-  if (s.latent > 0) out.theta.noalias() += policy.projection * out.latent_z.transpose();
+  detail::compose_theta(policy, out);
   return Status::kOk;
 }
 
@@ -55,8 +63,7 @@ Status mirror_episode(const PolicyParams<Cap>& policy, const EpisodeParams<Cap>&
   out.evaluation = false;
   out.latent_z = -drawn.latent_z;
   out.noise_e = -drawn.noise_e;
-  out.theta = policy.mean + out.noise_e;
-  if (s.latent > 0) out.theta.noalias() += policy.projection * out.latent_z.transpose();
+  detail::compose_theta(policy, out);
   return Status::kOk;
 }
 
