@@ -43,6 +43,7 @@ sim::OneLegStandReward nao_reward(const Settings& s) {
   if (s.nao.beta > 0.0) r.beta_per_m = s.nao.beta;
   if (s.nao.gamma > 0.0) r.gamma_per_m = s.nao.gamma;
   if (s.nao.right_foot_max_m > 0.0) r.right_foot_max_m = s.nao.right_foot_max_m;
+  if (s.nao.head_max_m > 0.0) r.head_max_m = s.nao.head_max_m;
   r.right_foot_lowest_share = s.nao.right_foot_lowest_share;
   return r;
 }

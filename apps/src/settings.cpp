@@ -75,6 +75,7 @@ std::vector<Field> fields(Settings& s) {
       {"nao", "alpha", &s.nao.alpha, "reward weight of the head height (<= 0: task default)"},
       {"nao", "beta", &s.nao.beta, "reward weight of the right foot height (<= 0: task default)"},
       {"nao", "right_foot_max_m", &s.nao.right_foot_max_m, "reward clip of the right-foot clearance (<= 0: task default)"},
+      {"nao", "head_max_m", &s.nao.head_max_m, "reward clip of the head height (<= 0: task default, straight legs)"},
       {"nao", "right_foot_lowest_share", &s.nao.right_foot_lowest_share,
        "share of the lowest right-sole corner in the reward's rf, in [0, 1] (0: the mean of the four corners)"},
       {"nao", "gamma", &s.nao.gamma, "reward weight of the left foot height (<= 0: task default)"},
@@ -276,21 +277,17 @@ void validate(const Settings& s) {
           "setting learner.guard_fraction must be in [0, 1]");
   // Only the reward-weighted learners (PePPcEr, PoWER with per-joint variances) have a guard; the
   // others would ignore it silently.
-  const std::string& a = s.run.algorithm;
-  require(s.learner.guard_fraction == 0.0 || is_reward_weighted(a),
-          "setting learner.guard_fraction > 0 needs run.algorithm peppcer, peppcer-diag, power or "
-          "power-adaptive-joint (" + s.run.algorithm + " has no guard)");
-  require(!s.learner.elitist_mean || is_reward_weighted(a),
-          "setting learner.elitist_mean needs run.algorithm peppcer, peppcer-diag, power or "
-          "power-adaptive-joint (" + s.run.algorithm + " does not use it)");
-  require(!s.learner.mirrored_sampling || is_reward_weighted(a),
-          "setting learner.mirrored_sampling needs run.algorithm peppcer, peppcer-diag, power or "
-          "power-adaptive-joint (" + s.run.algorithm + " does not use it)");
+  auto require_reward_weighted = [&](bool setting_in_use, const std::string& setting) {
+    require(!setting_in_use || is_reward_weighted(s.run.algorithm),
+            "setting " + setting + " needs run.algorithm peppcer, peppcer-diag, power or "
+            "power-adaptive-joint (" + s.run.algorithm + " does not use it)");
+  };
+  require_reward_weighted(s.learner.guard_fraction != 0.0, "learner.guard_fraction > 0");
+  require_reward_weighted(s.learner.elitist_mean, "learner.elitist_mean");
+  require_reward_weighted(s.learner.mirrored_sampling, "learner.mirrored_sampling");
   require(s.learner.exploration_rate > 0.0 && s.learner.exploration_rate <= 1.0,
           "setting learner.exploration_rate must be in (0, 1]");
-  require(s.learner.exploration_rate == 1.0 || is_reward_weighted(a),
-          "setting learner.exploration_rate < 1 needs run.algorithm peppcer, peppcer-diag, power or "
-          "power-adaptive-joint (" + s.run.algorithm + " does not use it)");
+  require_reward_weighted(s.learner.exploration_rate != 1.0, "learner.exploration_rate < 1");
   require(s.learner.mean_ridge >= 0.0 && std::isfinite(s.learner.mean_ridge),
           "setting learner.mean_ridge must be >= 0");
   require(s.learner.ard_prune > 1.0 && std::isfinite(s.learner.ard_prune), "setting learner.ard_prune must be > 1");
@@ -323,8 +320,8 @@ void validate(const Settings& s) {
   require(s.run.task != "nao-stand" || s.nao.episode_s * s.rt.control_rate_hz <= 512.0 + 1e-9,
           "settings nao.episode_s x rt.control_rate_hz must be at most 512 steps (the executor's capacity)");
   require(std::isfinite(s.nao.alpha) && std::isfinite(s.nao.beta) && std::isfinite(s.nao.gamma) &&
-              std::isfinite(s.nao.right_foot_max_m),
-          "settings nao.alpha, nao.beta, nao.gamma and nao.right_foot_max_m must be finite (<= 0: the task's default)");
+              std::isfinite(s.nao.right_foot_max_m) && std::isfinite(s.nao.head_max_m),
+          "settings nao.alpha, nao.beta, nao.gamma, nao.right_foot_max_m and nao.head_max_m must be finite (<= 0: the task's default)");
   require(s.nao.right_foot_lowest_share >= 0.0 && s.nao.right_foot_lowest_share <= 1.0,
           "setting nao.right_foot_lowest_share must be in [0, 1]");
   require_choice("nao.filmstrip_mode", s.nao.filmstrip_mode, "headless", "visualizer");

@@ -67,7 +67,7 @@ bool posterior_gain(const LatentPolicy& p, NoiseModel noise, Gain& out) {
     out.cov_unit = llt.solve(Eigen::MatrixXd::Identity(n, n));
     out.gain = out.cov_unit * w_over_psi.transpose();
   }
-  return out.gain.allFinite() && out.cov_unit.allFinite();
+  return rt::all_finite(out.gain) && rt::all_finite(out.cov_unit);
 }
 
 }  // namespace
@@ -285,7 +285,7 @@ Result projection_and_variance(const WeightedActions& d, NoiseModel noise, const
   }
   psi /= sum_q;
   if (noise == NoiseModel::kIsotropic) psi.setConstant(psi.mean());
-  if (!psi.allFinite()) return Result::failure("variance step: non-finite result");
+  if (!rt::all_finite(psi)) return Result::failure("variance step: non-finite result");
   // Round-off can leave a tiny negative value when the residuals vanish; the floor handles > 0.
   psi = psi.cwiseMax(0.0);
   next.variance = std::move(psi);

@@ -68,9 +68,9 @@ void RewardWeightedLearner::refresh_rt_policy() {
 }
 
 Result RewardWeightedLearner::propose(rt::Rng& rng, EpisodeParams& out) {
-  if (options_.mirrored_sampling && mirror_pending_ && mirror_version_ == rt_policy_.version) {
-    mirror_pending_ = false;
-    const rt::Status st = rt::mirror_episode(rt_policy_, mirror_source_, next_episode_id_, out);
+  if (options_.mirrored_sampling && mirror_of_version_ == rt_policy_.version) {
+    mirror_of_version_.reset();
+    const rt::Status st = rt::mirror_episode(rt_policy_, mirror_z_, mirror_e_, next_episode_id_, out);
     if (!rt::ok(st)) return Result::failure(std::string("mirror_episode: ") + rt::to_string(st));
     ++next_episode_id_;
     return Result::success();
@@ -79,11 +79,9 @@ Result RewardWeightedLearner::propose(rt::Rng& rng, EpisodeParams& out) {
   if (!rt::ok(st)) return Result::failure(std::string("sample_episode: ") + rt::to_string(st));
   ++next_episode_id_;
   if (options_.mirrored_sampling) {
-    mirror_source_.size = out.size;
-    mirror_source_.latent_z = out.latent_z;
-    mirror_source_.noise_e = out.noise_e;
-    mirror_pending_ = true;
-    mirror_version_ = rt_policy_.version;
+    mirror_z_ = out.latent_z;
+    mirror_e_ = out.noise_e;
+    mirror_of_version_ = rt_policy_.version;
   }
   return Result::success();
 }

@@ -130,7 +130,7 @@ TEST(SamplingStatistics, MirrorEpisodeNegatesTheNoiseAboutTheMeanAndRefusesAMism
   lsps::rt::Rng rng(9);
   lsps::rt::EpisodeParams<Cap> drawn, mirror;
   ASSERT_EQ(lsps::rt::sample_episode(policy, rng, 1, drawn), Status::kOk);
-  ASSERT_EQ(lsps::rt::mirror_episode(policy, drawn, 2, mirror), Status::kOk);
+  ASSERT_EQ(lsps::rt::mirror_episode(policy, drawn.latent_z, drawn.noise_e, 2, mirror), Status::kOk);
   EXPECT_EQ(mirror.episode_id, 2u);
   EXPECT_EQ(Eigen::MatrixXd(mirror.latent_z), -Eigen::MatrixXd(drawn.latent_z));
   EXPECT_EQ(Eigen::MatrixXd(mirror.noise_e), -Eigen::MatrixXd(drawn.noise_e));
@@ -142,9 +142,10 @@ TEST(SamplingStatistics, MirrorEpisodeNegatesTheNoiseAboutTheMeanAndRefusesAMism
 
   const auto other = make_policy(4, 3, 1, false);  // another latent size
   lsps::rt::EpisodeParams<Cap> untouched = mirror;
-  EXPECT_EQ(lsps::rt::mirror_episode(other, drawn, 3, mirror), Status::kInvalidSize);
+  EXPECT_EQ(lsps::rt::mirror_episode(other, drawn.latent_z, drawn.noise_e, 3, mirror), Status::kInvalidSize);
   EXPECT_EQ(mirror.episode_id, 2u);
   EXPECT_EQ(Eigen::MatrixXd(mirror.theta), Eigen::MatrixXd(untouched.theta));
-  EXPECT_EQ(lsps::rt::mirror_episode(policy, mirror, 4, mirror), Status::kInvalidSize);
+  EXPECT_EQ(lsps::rt::mirror_episode(policy, mirror.latent_z, mirror.noise_e, 4, mirror), Status::kInvalidSize);
+  EXPECT_EQ(lsps::rt::mirror_episode(policy, drawn.latent_z, mirror.noise_e, 5, mirror), Status::kInvalidSize);
   EXPECT_EQ(mirror.episode_id, 2u);
 }

@@ -90,6 +90,7 @@ struct NaoSettings {
   double beta = 0.0;
   double gamma = 0.0;
   double right_foot_max_m = 0.0;  // clip of the right-foot clearance in the reward (<= 0: task default)
+  double head_max_m = 0.0;  // clip of the head height in the reward (<= 0: task default, straight legs)
   double right_foot_lowest_share = 0.0;  // share of the lowest sole corner in the reward's rf (0: mean of corners)
   std::string filmstrip = "";  // "": none; else a PNG written after training (mean policy)
   std::string filmstrip_mode = "headless";  // headless (gnuplot stick figures) | visualizer (Simbody, Xvfb)

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -107,11 +108,12 @@ class RewardWeightedLearner : public Learner {
   rt::PolicyParams<Cap> rt_policy_;
   std::uint64_t version_ = 0;
   std::uint64_t next_episode_id_ = 1;
-  // mirrored_sampling: the last fresh draw, and whether its mirror is still to be proposed (only
-  // while the policy it was drawn from, version mirror_version_, is in force).
-  EpisodeParams mirror_source_;
-  bool mirror_pending_ = false;
-  std::uint64_t mirror_version_ = 0;
+  // mirrored_sampling: the last fresh draw's Z and E, and the version of the policy it was drawn
+  // from while its mirror is still to be proposed (only while that policy is in force; empty once
+  // proposed).
+  Cap::FeatureByLatent mirror_z_;
+  Cap::JointByFeature mirror_e_;
+  std::optional<std::uint64_t> mirror_of_version_;
   // The guard's record: the best evaluated policy and its return; at_best_ while the policy in force
   // is that one (recorded or restored, no update since), so that a lower re-measurement of it (noise
   // on a robot) lowers the record instead of rejecting the same policy; restore_pending_ after a

@@ -44,25 +44,25 @@ Status sample_episode(const PolicyParams<Cap>& policy, Rng& rng, std::uint64_t e
 // The mirror of an episode drawn from the same policy (antithetic sampling): Z' = −Z, E' = −E, so
 // Θ' = M − W Zᵀ − E. Each of the pair is a draw of eq. 9's Gaussian (it is symmetric about M);
 // together they hold the mean's position exactly, so a batch of pairs spends its selection on the
-// directions the reward tells apart, not on where the noise happened to centre. `drawn` must come
-// from `policy` (same sizes; checked) and must not be `out`.
+// directions the reward tells apart, not on where the noise happened to centre. `drawn_z` (P × n)
+// and `drawn_e` (D × P) are the drawn episode's latents and noise, of `policy`'s sizes (checked),
+// and must not be `out`'s own.
 template <class Cap>
-Status mirror_episode(const PolicyParams<Cap>& policy, const EpisodeParams<Cap>& drawn,
-                      std::uint64_t episode_id, EpisodeParams<Cap>& out) noexcept {
+Status mirror_episode(const PolicyParams<Cap>& policy, const typename Cap::FeatureByLatent& drawn_z,
+                      const typename Cap::JointByFeature& drawn_e, std::uint64_t episode_id,
+                      EpisodeParams<Cap>& out) noexcept {
   const Status st = policy.validate();
   if (!ok(st)) return st;
   const PolicySize& s = policy.size;
-  if (&drawn == &out || drawn.size.joints != s.joints || drawn.size.features != s.features ||
-      drawn.size.latent != s.latent || drawn.latent_z.rows() != s.features ||
-      drawn.latent_z.cols() != s.latent || drawn.noise_e.rows() != s.joints ||
-      drawn.noise_e.cols() != s.features)
+  if (&drawn_z == &out.latent_z || &drawn_e == &out.noise_e || drawn_z.rows() != s.features ||
+      drawn_z.cols() != s.latent || drawn_e.rows() != s.joints || drawn_e.cols() != s.features)
     return Status::kInvalidSize;
   out.resize(s);
   out.episode_id = episode_id;
   out.policy_version = policy.version;
   out.evaluation = false;
-  out.latent_z = -drawn.latent_z;
-  out.noise_e = -drawn.noise_e;
+  out.latent_z = -drawn_z;
+  out.noise_e = -drawn_e;
   detail::compose_theta(policy, out);
   return Status::kOk;
 }
