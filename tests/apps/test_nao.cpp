@@ -3,6 +3,8 @@
 // Short episodes keep it fast; the checks are physics and bookkeeping, not learning.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "lsps/learner/store/atomic_file.hpp"
@@ -102,4 +104,26 @@ TEST(NaoStand, SimulatedRunsAreBitReproducibleAndPlayMatchesTheLastEvaluation) {
   ASSERT_EQ(r.returns.size(), 1u);
   EXPECT_EQ(r.returns[0], a.episodes.back().total_return());
   EXPECT_EQ(r.rt.rt_heap_allocations, 0u);
+}
+
+// The reward's settings reach the task: with nao.head_max_m below the standing head (0.40 m against
+// StandInit's 0.445 m), the head term is clipped there, so the standing robot's reward is
+// exp(β (rf − rf_max) − γ lf), recomputed here from the logged heights with the task's defaults.
+TEST(NaoStand, TheHeadClipSettingReachesTheReward) {
+  const fs::path dir = fs::temp_directory_path() / ("lsps_nao_hclip_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  TrainOptions o;
+  o.settings = nao_settings(dir);
+  o.settings.nao.head_max_m = 0.40;
+  o.quiet = true;
+  ASSERT_TRUE(train(o).finished);
+  const RolloutLogScan scan = scan_rollout_log(dir / "rollouts.lsrl");
+  ASSERT_FALSE(scan.episodes.empty());
+  const LoggedEpisode& first = scan.episodes[0];
+  ASSERT_GT(first.metric("head_height_m"), 0.42);  // standing: above the clip
+  const double beta = 50.0, gamma = 50.0, rf_max = 0.08;
+  const double rf = std::min(std::max(first.metric("right_foot_m"), 0.0), rf_max);
+  const double lf = std::max(first.metric("left_foot_m"), 0.0);
+  EXPECT_NEAR(first.terminal_reward, std::exp(beta * (rf - rf_max) - gamma * lf), 1e-12);
+  fs::remove_all(dir);
 }
