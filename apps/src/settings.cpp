@@ -275,8 +275,9 @@ void validate(const Settings& s) {
   require_choice("learner.residual_mean", s.learner.residual_mean, "new", "old", "updated", "sampling");
   require(s.learner.guard_fraction >= 0.0 && s.learner.guard_fraction <= 1.0,
           "setting learner.guard_fraction must be in [0, 1]");
-  // Only the reward-weighted learners (PePPcEr, PoWER with per-joint variances) have a guard; the
-  // others would ignore it silently.
+  // Only the reward-weighted learners (PePPcEr, PoWER with per-joint variances) have a guard, an
+  // elitist mean, mirrored sampling and a damped exploration step; the others would ignore them
+  // silently.
   auto require_reward_weighted = [&](bool setting_in_use, const std::string& setting) {
     require(!setting_in_use || is_reward_weighted(s.run.algorithm),
             "setting " + setting + " needs run.algorithm peppcer, peppcer-diag, power or "
