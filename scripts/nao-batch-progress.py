@@ -19,7 +19,7 @@ import lsps
 def progress(run):
     batches = {}
     for e in lsps.read_rollout_log(run + "/rollouts.lsrl"):
-        if e.kind == "sample" and e.usable():
+        if e.kind == "sample" and e.usable:
             batches.setdefault(e.iteration, []).append(dict(e.metrics))
     out = []
     for i in sorted(batches):

@@ -59,7 +59,7 @@ def main(runs):
     rows, fell = [], []
     for run in runs:
         for e in lsps.read_rollout_log(run + "/rollouts.lsrl"):
-            if e.kind != "sample" or not e.usable() or e.iteration != 0:
+            if e.kind != "sample" or not e.usable or e.iteration != 0:
                 continue
             rows.append(np.asarray(e.q_cmd_rad)[-1] - np.asarray(e.start_q_cmd_rad))
             fell.append(dict(e.metrics)["head_fraction"] < 0.9)

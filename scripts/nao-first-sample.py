@@ -27,18 +27,18 @@ def first_successes(run):
         metrics = dict(e.metrics)
         success = metrics.get("success", 0.0) > 0.5
         if e.kind == "sample":
-            if e.usable():
+            if e.usable:
                 samples += 1
                 if e.iteration < 5:
                     early += 1
                     head = metrics.get("head_fraction", 1.0)
                     low += head < 0.9
                     floor += head < 0.5
-            if success and e.usable():
+            if success and e.usable:
                 per_iteration[e.iteration] = per_iteration.get(e.iteration, 0) + 1
                 if first_sample is None:
                     first_sample = samples
-        elif success and e.usable() and first_mean is None:
+        elif success and e.usable and first_mean is None:
             first_mean = samples
     return first_sample, first_mean, sorted(per_iteration.items())[:6], (early, low, floor)
 

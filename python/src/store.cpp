@@ -192,7 +192,8 @@ void bind_store(py::module_& m) {
         for (const auto& [name, value] : e.metrics) d[py::str(name)] = value;
         return d;
       }, "The task's episode metrics, {name: value}.")
-      .def("usable", &LoggedEpisode::usable, "Completed, not aborted, with a finite return.");
+      // A property like kind and iteration: as a method, `if e.usable:` was always true.
+      .def_property_readonly("usable", &LoggedEpisode::usable, "Completed, not aborted, with a finite return.");
 
   py::class_<RolloutLog>(m, "RolloutLog",
                          "The intact records of a rollout log (rollouts.lsrl), in file order; damaged stretches "

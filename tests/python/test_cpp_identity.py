@@ -44,7 +44,7 @@ def test_one_update_from_the_log_equals_the_run_and_lsps_update(cli_run, tmp_pat
     v1 = lsps.read_policy(lsps.policy_path(str(folder), 1))
     log = lsps.read_rollout_log(str(folder / lsps.ROLLOUT_LOG))
     batch = [e for e in (log[i] for i in range(len(log)))
-             if e.kind == "sample" and e.usable() and e.policy_version == v0.version]
+             if e.kind == "sample" and e.usable and e.policy_version == v0.version]
     assert len(batch) == s["run.rollouts_per_iteration"]
     learner = lsps.Learner(s)
     learner.policy = v0.policy

@@ -29,6 +29,14 @@ def test_rollout_log_fields_and_views(cli_run):
     # Returns recomputed from the rewards; metrics present.
     np.testing.assert_allclose(arrays["return"], arrays["rewards"].sum(axis=1) + arrays["terminal_reward"])
     assert log.metric_names and all("metric:" + m in arrays for m in log.metric_names)
+    # usable is a property, a bool like the column (a method would make `if e.usable:` always true),
+    # and it is its definition: completed, not aborted, with a finite reward and return.
+    usable, completed, aborted = log.column("usable"), log.column("completed"), log.column("aborted")
+    nonfinite, returns = log.column("reward_nonfinite"), log.column("return")
+    for i in range(len(log)):
+        r = log[i]
+        assert isinstance(r.usable, bool) and r.usable == bool(usable[i])
+        assert r.usable == (bool(completed[i]) and not aborted[i] and not nonfinite[i] and np.isfinite(returns[i]))
     samples = [log[i] for i in range(len(log)) if log[i].kind == "sample"]
     for k in (0, 7, len(samples) - 1):
         np.testing.assert_array_equal(arrays["theta"][k], samples[k].theta)
