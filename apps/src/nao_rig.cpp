@@ -44,6 +44,8 @@ sim::OneLegStandReward nao_reward(const Settings& s) {
   if (s.nao.gamma > 0.0) r.gamma_per_m = s.nao.gamma;
   if (s.nao.right_foot_max_m > 0.0) r.right_foot_max_m = s.nao.right_foot_max_m;
   if (s.nao.head_max_m > 0.0) r.head_max_m = s.nao.head_max_m;
+  if (s.nao.head_low_m > 0.0) r.head_low_m = s.nao.head_low_m;
+  r.alpha_low_per_m = s.nao.alpha_low;
   r.right_foot_lowest_share = s.nao.right_foot_lowest_share;
   return r;
 }

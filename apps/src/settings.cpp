@@ -52,6 +52,7 @@ std::vector<Field> fields(Settings& s) {
       {"learner", "residual_mean", &s.learner.residual_mean, "new (= updated) | old (= sampling): mean of the W/variance residuals (M after eq. 19, or the sampling M)"},
       {"learner", "guard_fraction", &s.learner.guard_fraction, "back to the best evaluated policy when an evaluation returns < this x the best (0 = off)"},
       {"learner", "elitist_mean", &s.learner.elitist_mean, "the mean is the best rollout's theta seen so far (W and variances from the EM; deterministic plants)"},
+      {"learner", "elitist_min_return", &s.learner.elitist_min_return, "elitist mean: only once the best rollout returns at least this (-inf: from the first update)"},
       {"learner", "mirrored_sampling", &s.learner.mirrored_sampling, "antithetic sampling: every second rollout of a policy is the mirror M - (W Z^T + E) of the one before"},
       {"learner", "exploration_rate", &s.learner.exploration_rate, "learning rate of each joint's exploration variance, in (0, 1]: v = v_old^(1-rate) v_EM^rate (1 = the paper's EM)"},
       {"learner", "mean_ridge", &s.learner.mean_ridge, "eq. 19 ridge / (tr/P) (0 = only if ill-conditioned)"},
@@ -76,6 +77,8 @@ std::vector<Field> fields(Settings& s) {
       {"nao", "beta", &s.nao.beta, "reward weight of the right foot height (<= 0: task default)"},
       {"nao", "right_foot_max_m", &s.nao.right_foot_max_m, "reward clip of the right-foot clearance (<= 0: task default)"},
       {"nao", "head_max_m", &s.nao.head_max_m, "reward clip of the head height (<= 0: task default, straight legs)"},
+      {"nao", "head_low_m", &s.nao.head_low_m, "below this head height the reward's head term is steeper (<= 0: none)"},
+      {"nao", "alpha_low", &s.nao.alpha_low, "reward weight per metre of head below head_low_m, on top of alpha (>= 0)"},
       {"nao", "right_foot_lowest_share", &s.nao.right_foot_lowest_share,
        "share of the lowest right-sole corner in the reward's rf, in [0, 1] (0: the mean of the four corners)"},
       {"nao", "gamma", &s.nao.gamma, "reward weight of the left foot height (<= 0: task default)"},
@@ -285,6 +288,10 @@ void validate(const Settings& s) {
   };
   require_reward_weighted(s.learner.guard_fraction != 0.0, "learner.guard_fraction > 0");
   require_reward_weighted(s.learner.elitist_mean, "learner.elitist_mean");
+  require(!std::isnan(s.learner.elitist_min_return) && s.learner.elitist_min_return != std::numeric_limits<double>::infinity(),
+          "setting learner.elitist_min_return must be a number below inf (-inf: from the first update)");
+  require(s.learner.elitist_mean || s.learner.elitist_min_return == -std::numeric_limits<double>::infinity(),
+          "setting learner.elitist_min_return needs learner.elitist_mean = true");
   require_reward_weighted(s.learner.mirrored_sampling, "learner.mirrored_sampling");
   require(s.learner.exploration_rate > 0.0 && s.learner.exploration_rate <= 1.0,
           "setting learner.exploration_rate must be in (0, 1]");
@@ -323,6 +330,9 @@ void validate(const Settings& s) {
   require(std::isfinite(s.nao.alpha) && std::isfinite(s.nao.beta) && std::isfinite(s.nao.gamma) &&
               std::isfinite(s.nao.right_foot_max_m) && std::isfinite(s.nao.head_max_m),
           "settings nao.alpha, nao.beta, nao.gamma, nao.right_foot_max_m and nao.head_max_m must be finite (<= 0: the task's default)");
+  require(std::isfinite(s.nao.head_low_m) && std::isfinite(s.nao.alpha_low) && s.nao.alpha_low >= 0.0,
+          "settings nao.head_low_m and nao.alpha_low must be finite, nao.alpha_low >= 0");
+  require(s.nao.head_low_m > 0.0 || s.nao.alpha_low == 0.0, "setting nao.alpha_low needs nao.head_low_m > 0");
   require(s.nao.right_foot_lowest_share >= 0.0 && s.nao.right_foot_lowest_share <= 1.0,
           "setting nao.right_foot_lowest_share must be in [0, 1]");
   require_choice("nao.filmstrip_mode", s.nao.filmstrip_mode, "headless", "visualizer");

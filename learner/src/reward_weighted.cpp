@@ -27,6 +27,8 @@ RewardWeightedLearner::RewardWeightedLearner(Eigen::MatrixXd features, LatentPol
   if (options_.rollouts_per_update < 1) throw std::invalid_argument("rollouts_per_update must be >= 1");
   if (!(options_.guard_fraction >= 0.0 && options_.guard_fraction <= 1.0))
     throw std::invalid_argument("guard_fraction must be in [0, 1]");
+  if (std::isnan(options_.elitist_min_return) || options_.elitist_min_return == std::numeric_limits<double>::infinity())
+    throw std::invalid_argument("elitist_min_return must be a number below +inf (-inf: from the first update)");
   if (!(options_.exploration_rate > 0.0 && options_.exploration_rate <= 1.0))
     throw std::invalid_argument("exploration_rate must be in (0, 1]");
   const rt::PolicySize size{policy_.joints(), policy_.features(), policy_.latent()};
@@ -183,7 +185,7 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
         elite_return = r->total_return();
         elite_theta = &r->theta;
       }
-    if (elite_theta->size() != 0) next.mean = *elite_theta;
+    if (elite_theta->size() != 0 && elite_return >= options_.elitist_min_return) next.mean = *elite_theta;
   }
   if (stepped) {
     damp_exploration(total_exploration_variance(from.projection, from.variance), options_.exploration_rate,

@@ -127,3 +127,30 @@ TEST(NaoStand, TheHeadClipSettingReachesTheReward) {
   EXPECT_NEAR(first.terminal_reward, std::exp(beta * (rf - rf_max) - gamma * lf), 1e-12);
   fs::remove_all(dir);
 }
+
+// nao.head_low_m and nao.alpha_low reach the reward: with the bar above the standing head (0.50 m),
+// every episode pays alpha_low per metre below it, and each logged reward equals the closed form
+// recomputed from its logged heights with the task's other defaults.
+TEST(NaoStand, TheLowHeadSettingsReachTheReward) {
+  const fs::path dir = fs::temp_directory_path() / ("lsps_nao_hlow_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  TrainOptions o;
+  o.settings = nao_settings(dir);
+  o.settings.nao.head_low_m = 0.50;
+  o.settings.nao.alpha_low = 40.0;
+  o.quiet = true;
+  ASSERT_TRUE(train(o).finished);
+  const RolloutLogScan scan = scan_rollout_log(dir / "rollouts.lsrl");
+  ASSERT_FALSE(scan.episodes.empty());
+  const double alpha = 30.0, beta = 50.0, gamma = 50.0, rf_max = 0.08, h_max = 0.46;
+  for (const LoggedEpisode& e : scan.episodes) {
+    const double h = std::max(e.metric("head_height_m"), 0.0);
+    ASSERT_LT(h, 0.50);
+    const double rf = std::min(std::max(e.metric("right_foot_m"), 0.0), rf_max);
+    const double lf = std::max(e.metric("left_foot_m"), 0.0);
+    const double expect = std::exp(alpha * (std::min(h, h_max) - h_max) - 40.0 * (0.50 - h) + beta * (rf - rf_max) -
+                                   gamma * lf);
+    EXPECT_NEAR(e.terminal_reward, expect, 1e-12 * std::max(expect, 1e-300)) << e.episode_id;
+  }
+  fs::remove_all(dir);
+}

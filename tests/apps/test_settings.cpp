@@ -2,6 +2,8 @@
 // round trip, and clear errors (file, line, key) for broken input.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "lsps/apps/learner_factory.hpp"
 #include "lsps/apps/rig.hpp"
 #include "lsps/apps/settings.hpp"
@@ -148,6 +150,31 @@ TEST(Settings, TheElitistMeanIsCheckedAndReachesTheLearner) {
   for (const char* a : {"power-adaptive", "cmaes"}) {
     s.run.algorithm = a;
     EXPECT_NE(error_of([&] { validate(s); }).find("learner.elitist_mean"), std::string::npos) << a;
+  }
+}
+
+// The elitist mean's threshold: -inf by default (elitist from the first update), written and read
+// back as -inf, refused without the elitist mean or as NaN / +inf, and it reaches the learner.
+TEST(Settings, TheElitistMinReturnIsCheckedAndReachesTheLearner) {
+  Settings s;
+  const lsps::learner::TaskShape shape = task_shape(s);
+  auto min_return_of = [&](const Settings& settings) {
+    const std::unique_ptr<lsps::learner::Learner> l = make_learner(settings, shape);
+    return dynamic_cast<const lsps::learner::RewardWeightedLearner&>(*l).common_options().elitist_min_return;
+  };
+  EXPECT_EQ(min_return_of(s), -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(parse_settings(to_toml(s), "settings.toml").learner.elitist_min_return,
+            -std::numeric_limits<double>::infinity());
+  apply_override(s, "learner.elitist_min_return=0.03");
+  EXPECT_NE(error_of([&] { validate(s); }).find("needs learner.elitist_mean"), std::string::npos);
+  apply_override(s, "learner.elitist_mean=true");
+  validate(s);
+  EXPECT_EQ(min_return_of(s), 0.03);
+  EXPECT_EQ(parse_settings(to_toml(s), "settings.toml").learner.elitist_min_return, 0.03);
+  for (const char* bad : {"learner.elitist_min_return=nan", "learner.elitist_min_return=inf"}) {
+    Settings b = s;
+    apply_override(b, bad);
+    EXPECT_NE(error_of([&] { validate(b); }).find("learner.elitist_min_return"), std::string::npos) << bad;
   }
 }
 

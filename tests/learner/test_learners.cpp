@@ -440,6 +440,74 @@ TEST(Learners, ElitistMeanIsTheBestRolloutSoFarAndLeavesTheEmsExploration) {
   }
 }
 
+// elitist_min_return: while no rollout has returned at least the threshold the elitist learner is
+// the paper's EM, bit for bit (mean, W, variances of an elitist-off learner told the same batches);
+// the update after the first rollout at or above it puts the mean on the best rollout so far (a
+// brute-force argmax over every rollout told, including the ones before the threshold was met),
+// and from then on it stays elitist.
+TEST(Learners, ElitistMinReturnKeepsThePapersEmUntilARolloutReachesIt) {
+  const Eigen::MatrixXd phi = features(5, 10);
+  rt::Rng init(8);
+  const Toy toy{phi, random_matrix(init, 4, 5)};
+  PeppcerOptions o = peppcer_options();
+  o.common.rollouts_per_update = 10;
+  o.common.residual_mean = ResidualMean::kSampling;
+  const LatentPolicy start = random_initial_policy(Eigen::MatrixXd::Zero(4, 5), 2, 0.05, 0.2, 7);
+  // The threshold: above every return of the first two batches (drawn here once to find it), below
+  // the best of the third, which is made to contain one rollout that beats it.
+  PeppcerOptions elitist_options = o;
+  elitist_options.common.elitist_mean = true;
+  Peppcer paper(phi, start, o);
+  rt::Rng rng(21);
+  double best = -std::numeric_limits<double>::infinity();
+  Eigen::MatrixXd best_theta;
+  std::vector<RolloutBatch> batches;
+  for (int update = 0; update < 2; ++update) {
+    batches.push_back(batch_of(paper, toy, rng, 10));
+    ASSERT_TRUE(paper.update(batches.back()).ok);
+    for (const Rollout& r : batches.back())
+      if (r.total_return() > best) best = r.total_return();
+  }
+  const double threshold = best + 1e-3;
+  elitist_options.common.elitist_min_return = threshold;
+  Peppcer gated(phi, start, elitist_options);
+  Peppcer reference(phi, start, o);
+  best = -std::numeric_limits<double>::infinity();
+  for (int update = 0; update < 4; ++update) {
+    RolloutBatch batch = update < 2 ? batches[static_cast<std::size_t>(update)] : batch_of(gated, toy, rng, 10);
+    if (update == 2) {  // one rollout of this batch returns the threshold exactly
+      Rollout& r = batch[3];
+      r.rewards.setZero();
+      r.rewards(0) = threshold;
+      ASSERT_EQ(r.total_return(), threshold);
+    }
+    for (const Rollout& r : batch)
+      if (r.total_return() > best) {
+        best = r.total_return();
+        best_theta = r.theta;
+      }
+    Peppcer paper_step(phi, gated.policy(), o);  // the paper's EM from the gated learner's policy
+    ASSERT_TRUE(paper_step.update(batch).ok);
+    ASSERT_TRUE(gated.update(batch).ok);
+    if (update < 2) {
+      ASSERT_TRUE(reference.update(batch).ok);
+      EXPECT_EQ(gated.policy().mean, reference.policy().mean) << "update " << update;
+      EXPECT_NE(gated.policy().mean, best_theta) << "update " << update;
+    } else {
+      EXPECT_EQ(gated.policy().mean, best_theta) << "update " << update;
+    }
+    EXPECT_EQ(gated.policy().projection, paper_step.policy().projection) << "update " << update;
+    EXPECT_EQ(gated.policy().variance, paper_step.policy().variance) << "update " << update;
+    EXPECT_EQ(gated.elite_return(), best) << "update " << update;
+  }
+  // The options are checked.
+  PeppcerOptions bad = elitist_options;
+  bad.common.elitist_min_return = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(Peppcer(phi, start, bad), std::invalid_argument);
+  bad.common.elitist_min_return = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(Peppcer(phi, start, bad), std::invalid_argument);
+}
+
 // mirrored_sampling: proposals come in pairs whose Z and E are exact negatives (Θ₁ + Θ₂ = 2M to
 // rounding), the first of each pair is what the unmirrored learner draws with the same generator
 // state, an odd batch's unpaired draw is not mirrored after the update (the pair would straddle two

@@ -21,6 +21,28 @@ TEST(OneLegStandReward, IsOneAtTheBestReachableValuesAndBelowElsewhere) {
   EXPECT_TRUE(std::isnan(r(std::nan(""), 0.0, 0.0)));
 }
 
+// head_low_m / alpha_low_per_m: above head_low the reward is the default's exactly; below it each
+// metre costs alpha_low more, in closed form; R stays <= 1, and a crouch that lifts the foot higher
+// no longer pays (it does under the single slope).
+TEST(OneLegStandReward, TheLowHeadTermMakesACrouchBelowTheBarCostMore) {
+  OneLegStandReward one_slope;
+  one_slope.alpha_per_m = 60.0;
+  one_slope.right_foot_max_m = 0.12;
+  OneLegStandReward two_slope = one_slope;
+  two_slope.head_low_m = 0.42;
+  two_slope.alpha_low_per_m = 200.0;
+  EXPECT_EQ(two_slope(0.43, 0.05, 0.0), one_slope(0.43, 0.05, 0.0));  // above the bar: unchanged
+  EXPECT_EQ(two_slope(0.42, 0.05, 0.0), one_slope(0.42, 0.05, 0.0));
+  const double lambda = 60.0 * 0.46 + 50.0 * 0.12;
+  EXPECT_NEAR(two_slope(0.41, 0.05, 0.0), std::exp(60.0 * 0.41 - 200.0 * 0.01 + 50.0 * 0.05 - lambda), 1e-12);
+  EXPECT_NEAR(two_slope(-0.1, 0.0, 0.0), std::exp(-200.0 * 0.42 - lambda), 1e-300);  // h clipped at 0 in both terms
+  EXPECT_LE(two_slope(1.0, 1.0, 0.0), 1.0);
+  // Standing at 0.43 with 7 cm of lift against crouching to 0.415 for 9 cm: 1.5 cm of head costs
+  // 60 x 0.015 = 0.9, 2 cm of lift buys 1.0; below the bar the 0.5 cm costs 200 x 0.005 = 1.0 more.
+  EXPECT_GT(one_slope(0.415, 0.09, 0.0), one_slope(0.43, 0.07, 0.0));
+  EXPECT_LT(two_slope(0.415, 0.09, 0.0), two_slope(0.43, 0.07, 0.0));
+}
+
 TEST(OneLegStandReward, TheLowestCornerShareMakesATiltedSolePayLess) {
   NaoSensors tilted;  // heel up: corners mean 12 cm, lowest 5 cm
   tilted.head_height_m = 0.44;

@@ -6,7 +6,8 @@
 1. The run completed and every reward is finite: the mean policy's evaluations in curve.csv are
    finite, and each equals exp(a h + b rf - g lf - lambda_max) recomputed here from its logged
    heights with the run's own settings.toml (nao.alpha, beta, gamma, right_foot_max_m; <= 0: the
-   task defaults 30, 50, 50 /m and 0.08 m; h clipped to nao.head_max_m, default 0.46 m; rf = (1 - s) x the mean of the
+   task defaults 30, 50, 50 /m and 0.08 m; h clipped to nao.head_max_m, default 0.46 m; minus
+   nao.alpha_low x the head's depth below nao.head_low_m, if set; rf = (1 - s) x the mean of the
    sole corners + s x the lowest corner, s = nao.right_foot_lowest_share, before its clip).
 2. The reward's inputs came over CAN: the sensor frames in candump's record are decoded here with
    bit arithmetic written from the README layout (not hal's codec); the first step's head height
@@ -48,13 +49,16 @@ g = nao["gamma"] if nao["gamma"] > 0 else 50.0
 rf_max = nao["right_foot_max_m"] if nao["right_foot_max_m"] > 0 else 0.08
 share = nao.get("right_foot_lowest_share", 0.0)
 h_max = nao["head_max_m"] if nao.get("head_max_m", 0.0) > 0 else 0.46
+h_low = nao["head_low_m"] if nao.get("head_low_m", 0.0) > 0 else 0.0
+a_low = nao.get("alpha_low", 0.0)
 lam = a * h_max + b * rf_max
 for r in rows:
     ret = float(r["eval_return"])
     h, rf_mean, rf_low, lf = (float(r[k]) for k in ("eval_head_height_m", "eval_right_foot_m",
                                                     "eval_right_foot_min_m", "eval_left_foot_m"))
     rf = (1.0 - share) * rf_mean + share * max(rf_low, 0.0)
-    expect = math.exp(a * min(max(h, 0.0), h_max) + b * min(max(rf, 0.0), rf_max) - g * max(lf, 0.0) - lam)
+    expect = math.exp(a * min(max(h, 0.0), h_max) - a_low * max(h_low - max(h, 0.0), 0.0)
+                      + b * min(max(rf, 0.0), rf_max) - g * max(lf, 0.0) - lam)
     check(math.isfinite(ret) and abs(ret - expect) <= 1e-8 * expect,
           f"evaluation {r['iteration']}: return {ret:.6g} finite and == exp(...) of its heights {expect:.6g}")
 for key in ("batch_mean_return", "batch_max_return"):

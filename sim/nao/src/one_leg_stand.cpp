@@ -20,7 +20,9 @@ double OneLegStandReward::operator()(double head_m, double right_foot_m,
   const double h = std::clamp(head_m, 0.0, head_max_m);
   const double rf = std::clamp(right_foot_m, 0.0, right_foot_max_m);
   const double lf = std::max(left_foot_m, 0.0);
-  return std::exp(alpha_per_m * h + beta_per_m * rf - gamma_per_m * lf - lambda_max());
+  const double below_low_m = std::max(head_low_m - std::max(head_m, 0.0), 0.0);
+  return std::exp(alpha_per_m * h - alpha_low_per_m * below_low_m + beta_per_m * rf - gamma_per_m * lf -
+                  lambda_max());
 }
 
 double right_foot_clearance_m(const NaoSensors& s) noexcept { return s.right_foot_mean_height_m; }

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,9 @@ struct LearnerSettings {
   // learners as the guard.
   double exploration_rate = 1.0;
   bool elitist_mean = false;  // RewardWeightedOptions::elitist_mean: the mean is the best rollout's Θ so far
+  // RewardWeightedOptions::elitist_min_return: with elitist_mean, the best rollout is the mean only
+  // once its return is at least this (-inf: from the first update).
+  double elitist_min_return = -std::numeric_limits<double>::infinity();
   bool mirrored_sampling = false;  // RewardWeightedOptions::mirrored_sampling: proposals in pairs M ± noise
   // Conventions that change results (learner/README.md). residual_mean: the mean the W/σ² steps'
   // residuals a − Mφ use — "updated" (M_new of eq. 19: the ECM order, monotone) or "sampling"
@@ -91,6 +95,8 @@ struct NaoSettings {
   double gamma = 0.0;
   double right_foot_max_m = 0.0;  // clip of the right-foot clearance in the reward (<= 0: task default)
   double head_max_m = 0.0;  // clip of the head height in the reward (<= 0: task default, straight legs)
+  double head_low_m = 0.0;  // below this head height the reward's head term is steeper (<= 0: none)
+  double alpha_low = 0.0;   // the extra weight per metre below head_low_m (>= 0)
   double right_foot_lowest_share = 0.0;  // share of the lowest sole corner in the reward's rf (0: mean of corners)
   std::string filmstrip = "";  // "": none; else a PNG written after training (mean policy)
   std::string filmstrip_mode = "headless";  // headless (gnuplot stick figures) | visualizer (Simbody, Xvfb)

@@ -53,6 +53,14 @@ struct RewardWeightedOptions {
   // over), and the guard could only restore after the evaluation had fallen. On a plant whose
   // returns are noisy it follows a lucky rollout: keep it off there.
   bool elitist_mean = false;
+  // With elitist_mean: the best rollout replaces the EM's mean only once its return is at least
+  // this (−inf = from the first update). Before that the mean is the EM's weighted average, the
+  // search exactly as without elitism; the best rollout is recorded from the first batch on. Why:
+  // from the first update on, the elite of a task whose start is a local optimum (StandInit) is a
+  // rollout that happened to stray least or a crouch that paid, and a mean pinned there stops the
+  // search (two one-leg-stand seeds never lifted the foot); once a rollout has done the task (the
+  // return of a success), keeping it is what makes every later evaluation stand.
+  double elitist_min_return = -std::numeric_limits<double>::infinity();
   // Mirrored (antithetic) sampling (off = the paper's independent draws): every second proposal of
   // a policy is the mirror of the one before it, Z → −Z and E → −E (rt::mirror_episode), so a batch
   // is pairs Θ = M ± (W Zᵀ + E). Each sample is still a draw of eq. 9's Gaussian, so the EM's
@@ -85,6 +93,7 @@ class RewardWeightedLearner : public Learner {
   bool observe_evaluation(double eval_return, bool now) override;
   std::uint64_t guard_restores() const { return guard_restores_; }
   // The best rollout seen (elitist_mean): its return (−inf before the first update) and its Θ.
+  // It is the mean once elite_return() >= elitist_min_return.
   double elite_return() const { return elite_return_; }
   const Eigen::MatrixXd& elite_theta() const { return elite_theta_; }
 

@@ -40,6 +40,14 @@ struct OneLegStandReward {
   // down — with the clip on the mean, learning stops at a strongly tilted sole. A share > 0 keeps
   // the graded start and makes the lowest corner, what a one-leg stand needs, pay too.
   double right_foot_lowest_share = 0.0;
+  // A steeper head term below head_low_m (0, the default: none): each metre of head below it costs
+  // alpha_low_per_m more, on top of α. R stays ≤ 1 (λ_MAX unchanged). Why: a crouch that lifts the
+  // foot higher pays under one slope (1 cm of head costs α·0.01, 1.2 cm of lift buys as much at
+  // α = 60, β = 50), and raising α everywhere slows the lift; with head_low_m at the task's success
+  // bar (0.95 of the standing head) the head may move freely above it and a crouch below it does
+  // not pay.
+  double head_low_m = 0.0;
+  double alpha_low_per_m = 0.0;
 
   double lambda_max() const { return alpha_per_m * head_max_m + beta_per_m * right_foot_max_m; }
   // The right-foot height the reward uses (before the clip to right_foot_max_m).
