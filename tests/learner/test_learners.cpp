@@ -395,19 +395,32 @@ TEST(Learners, ExplorationRateMovesEachJointsExplorationVarianceGeometricallyAnd
   }
 }
 
+// The elitist tests' toy: D = 4, P = 5, n = 2, batches of 10, residuals about the sampling mean
+// (so that W and the variances do not depend on the mean step).
+struct ElitistToy {
+  Eigen::MatrixXd phi = features(5, 10);
+  rt::Rng init{8};
+  Toy toy{phi, random_matrix(init, 4, 5)};
+  PeppcerOptions o = [] {
+    PeppcerOptions p = peppcer_options();
+    p.common.rollouts_per_update = 10;
+    p.common.residual_mean = ResidualMean::kSampling;
+    return p;
+  }();
+  LatentPolicy start = random_initial_policy(Eigen::MatrixXd::Zero(4, 5), 2, 0.05, 0.2, 7);
+};
+
 // elitist_mean: after each update the mean is the Θ of the highest-return rollout seen so far
 // (found here by brute force over every rollout told), W and the variances exactly the paper EM's
 // from the same batches (residuals about the sampling mean, so the mean step does not feed them);
 // a later batch that is worse everywhere leaves the mean where it was. Both learners are told the
 // same rollouts (drawn around the elitist learner's mean).
 TEST(Learners, ElitistMeanIsTheBestRolloutSoFarAndLeavesTheEmsExploration) {
-  const Eigen::MatrixXd phi = features(5, 10);
-  rt::Rng init(8);
-  const Toy toy{phi, random_matrix(init, 4, 5)};
-  PeppcerOptions o = peppcer_options();
-  o.common.rollouts_per_update = 10;
-  o.common.residual_mean = ResidualMean::kSampling;
-  const LatentPolicy start = random_initial_policy(Eigen::MatrixXd::Zero(4, 5), 2, 0.05, 0.2, 7);
+  ElitistToy t;
+  const Eigen::MatrixXd& phi = t.phi;
+  const Toy& toy = t.toy;
+  const PeppcerOptions& o = t.o;
+  const LatentPolicy& start = t.start;
   PeppcerOptions elitist_options = o;
   elitist_options.common.elitist_mean = true;
   Peppcer elitist(phi, start, elitist_options);
@@ -446,13 +459,11 @@ TEST(Learners, ElitistMeanIsTheBestRolloutSoFarAndLeavesTheEmsExploration) {
 // brute-force argmax over every rollout told, including the ones before the threshold was met),
 // and from then on it stays elitist.
 TEST(Learners, ElitistMinReturnKeepsThePapersEmUntilARolloutReachesIt) {
-  const Eigen::MatrixXd phi = features(5, 10);
-  rt::Rng init(8);
-  const Toy toy{phi, random_matrix(init, 4, 5)};
-  PeppcerOptions o = peppcer_options();
-  o.common.rollouts_per_update = 10;
-  o.common.residual_mean = ResidualMean::kSampling;
-  const LatentPolicy start = random_initial_policy(Eigen::MatrixXd::Zero(4, 5), 2, 0.05, 0.2, 7);
+  ElitistToy t;
+  const Eigen::MatrixXd& phi = t.phi;
+  const Toy& toy = t.toy;
+  const PeppcerOptions& o = t.o;
+  const LatentPolicy& start = t.start;
   // The threshold: above every return of the first two batches (drawn here once to find it), below
   // the best of the third, which is made to contain one rollout that beats it.
   PeppcerOptions elitist_options = o;
