@@ -178,6 +178,25 @@ TEST(Settings, TheElitistMinReturnIsCheckedAndReachesTheLearner) {
   }
 }
 
+// The one-leg-stand reward's bar: off by default, alpha_low refused without a bar, negative or
+// non-finite values refused, both written and read back.
+TEST(Settings, TheLowHeadSettingsAreChecked) {
+  Settings s;
+  validate(s);
+  apply_override(s, "nao.alpha_low=200");
+  EXPECT_NE(error_of([&] { validate(s); }).find("nao.alpha_low needs nao.head_low_m"), std::string::npos);
+  apply_override(s, "nao.head_low_m=0.4231");
+  validate(s);
+  const Settings back = parse_settings(to_toml(s), "settings.toml");
+  EXPECT_EQ(back.nao.head_low_m, 0.4231);
+  EXPECT_EQ(back.nao.alpha_low, 200.0);
+  for (const char* bad : {"nao.alpha_low=-1", "nao.alpha_low=inf", "nao.head_low_m=nan"}) {
+    Settings b = s;
+    apply_override(b, bad);
+    EXPECT_NE(error_of([&] { validate(b); }).find("nao.alpha_low"), std::string::npos) << bad;
+  }
+}
+
 TEST(Settings, TheIssue10LearnerSettingsAreCheckedAndReachTheLearner) {
   Settings s;
   s.learner.residual_mean = "middle";
