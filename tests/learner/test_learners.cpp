@@ -408,7 +408,22 @@ struct ElitistToy {
     return p;
   }();
   LatentPolicy start = random_initial_policy(Eigen::MatrixXd::Zero(4, 5), 2, 0.05, 0.2, 7);
+  PeppcerOptions elitist_options = [this] {
+    PeppcerOptions p = o;
+    p.common.elitist_mean = true;
+    return p;
+  }();
 };
+
+// The brute-force record the elitist learner must match: the highest return over every rollout
+// told so far, and its Θ (the first of equal returns).
+void track_best(const RolloutBatch& batch, double& best, Eigen::MatrixXd& best_theta) {
+  for (const Rollout& r : batch)
+    if (r.total_return() > best) {
+      best = r.total_return();
+      best_theta = r.theta;
+    }
+}
 
 // elitist_mean: after each update the mean is the Θ of the highest-return rollout seen so far
 // (found here by brute force over every rollout told), W and the variances exactly the paper EM's
@@ -421,9 +436,7 @@ TEST(Learners, ElitistMeanIsTheBestRolloutSoFarAndLeavesTheEmsExploration) {
   const Toy& toy = t.toy;
   const PeppcerOptions& o = t.o;
   const LatentPolicy& start = t.start;
-  PeppcerOptions elitist_options = o;
-  elitist_options.common.elitist_mean = true;
-  Peppcer elitist(phi, start, elitist_options);
+  Peppcer elitist(phi, start, t.elitist_options);
   rt::Rng rng(21);
   double best = -std::numeric_limits<double>::infinity();
   Eigen::MatrixXd best_theta;
@@ -433,11 +446,7 @@ TEST(Learners, ElitistMeanIsTheBestRolloutSoFarAndLeavesTheEmsExploration) {
     if (update == 3) {  // every rollout of this batch worse than the best so far
       for (Rollout& r : batch) r.rewards.setConstant(best / static_cast<double>(r.rewards.size()) - 1.0);
     }
-    for (const Rollout& r : batch)
-      if (r.total_return() > best) {
-        best = r.total_return();
-        best_theta = r.theta;
-      }
+    track_best(batch, best, best_theta);
     Peppcer paper(phi, before, o);  // the paper's EM from the same policy and batch
     ASSERT_TRUE(paper.update(batch).ok);
     ASSERT_TRUE(elitist.update(batch).ok);
@@ -464,10 +473,9 @@ TEST(Learners, ElitistMinReturnKeepsThePapersEmUntilARolloutReachesIt) {
   const Toy& toy = t.toy;
   const PeppcerOptions& o = t.o;
   const LatentPolicy& start = t.start;
-  // The threshold: above every return of the first two batches (drawn here once to find it), below
-  // the best of the third, which is made to contain one rollout that beats it.
-  PeppcerOptions elitist_options = o;
-  elitist_options.common.elitist_mean = true;
+  // The threshold: above every return of the first two batches (drawn here once to find it); the
+  // third batch is made to contain one rollout that returns it exactly.
+  PeppcerOptions elitist_options = t.elitist_options;
   Peppcer paper(phi, start, o);
   rt::Rng rng(21);
   double best = -std::numeric_limits<double>::infinity();
@@ -492,11 +500,7 @@ TEST(Learners, ElitistMinReturnKeepsThePapersEmUntilARolloutReachesIt) {
       r.rewards(0) = threshold;
       ASSERT_EQ(r.total_return(), threshold);
     }
-    for (const Rollout& r : batch)
-      if (r.total_return() > best) {
-        best = r.total_return();
-        best_theta = r.theta;
-      }
+    track_best(batch, best, best_theta);
     Peppcer paper_step(phi, gated.policy(), o);  // the paper's EM from the gated learner's policy
     ASSERT_TRUE(paper_step.update(batch).ok);
     ASSERT_TRUE(gated.update(batch).ok);
