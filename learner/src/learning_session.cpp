@@ -89,6 +89,7 @@ LearningSession::Event LearningSession::accept(LoggedEpisode& e) {
   ++counters_.episodes;
   const bool usable = e.usable();
   e.rejected = !usable;
+  e.derive_task_success();
   if (!usable) {
     ev.rejected = true;
     if (e.aborted || !e.completed) {

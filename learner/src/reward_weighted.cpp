@@ -176,16 +176,23 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
   Result stepped = step(data, from, next);
   data.action_views.clear();  // they point into `batch` and the memory: not kept past the steps
   // Elitist mean: the best rollout so far (this batch's usable ones against the record; the first
-  // of equal returns), kept aside until the update is known to succeed.
+  // of equal returns; with elitist_prefers_success a success first), kept aside until the update
+  // is known to succeed.
   double elite_return = elite_return_;
+  bool elite_success = elite_success_;
   const Eigen::MatrixXd* elite_theta = &elite_theta_;
   if (stepped && options_.elitist_mean) {
-    for (const Rollout* r : valid)
-      if (r->total_return() > elite_return) {
+    const bool rank_success = options_.elitist_prefers_success;
+    for (const Rollout* r : valid) {
+      const bool success = rank_success && r->task_success;
+      if (success != elite_success ? success : r->total_return() > elite_return) {
         elite_return = r->total_return();
+        elite_success = success;
         elite_theta = &r->theta;
       }
-    if (elite_theta->size() != 0 && elite_return >= options_.elitist_min_return) next.mean = *elite_theta;
+    }
+    if (elite_theta->size() != 0 && (elite_success || elite_return >= options_.elitist_min_return))
+      next.mean = *elite_theta;
   }
   if (stepped) {
     damp_exploration(total_exploration_variance(from.projection, from.variance), options_.exploration_rate,
@@ -202,6 +209,7 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
   if (options_.elitist_mean && elite_theta != &elite_theta_) {
     elite_theta_ = *elite_theta;
     elite_return_ = elite_return;
+    elite_success_ = elite_success;
   }
   memory_.commit(valid);
   ++version_;

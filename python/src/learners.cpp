@@ -229,6 +229,8 @@ void bind_learners(py::module_& m) {
       .def_readwrite("completed", &Rollout::completed, "All T steps ran.")
       .def_readwrite("aborted", &Rollout::aborted, "Cut short by a fault: dropped (and counted) by update().")
       .def_readwrite("reward_nonfinite", &Rollout::reward_nonfinite, "A reward was NaN or inf.")
+      .def_readwrite("task_success", &Rollout::task_success,
+                     "The task called it a success (its 'success' metric); read by learner.elitist_prefers_success.")
       .def("total_return", &Rollout::total_return, "R = sum_t r_t + r_{T+1} (paper eq. 2).");
 
   py::class_<PyLearner>(m, "Learner",

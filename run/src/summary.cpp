@@ -4,12 +4,17 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string_view>
 
 #include "lsps/hal/control_task.hpp"
+#include "lsps/learner/rollout.hpp"
 #include "lsps/learner/store/atomic_file.hpp"
 
 namespace lsps::run {
 namespace {
+
+static_assert(std::string_view(hal::kSuccessMetric) == std::string_view(learner::kSuccessMetricName),
+              "the learner reads a task's success under the hal's metric name");
 
 nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 

@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <deque>
+#include <limits>
 
 #include "lsps/apps/learner_factory.hpp"
 #include "lsps/learner/learning_session.hpp"
+#include "lsps/learner/reward_weighted.hpp"
 #include "lsps/apps/rig.hpp"
 #include "lsps/sim/circle_tracking.hpp"
 
@@ -59,7 +61,8 @@ LoggedEpisode simulate(const EpisodeParams& ep, const TaskShape& shape, bool nan
   }
   if (nan_reward) e.rewards(shape.steps / 2) = std::nan("");
   e.reward_nonfinite = nan_reward;
-  e.metrics = {{"sum_distance_m", sum}};
+  // A made-up judgement, for learner.elitist_prefers_success: every fifth episode "succeeds".
+  e.metrics = {{"sum_distance_m", sum}, {"success", ep.episode_id % 5 == 2 ? 1.0 : 0.0}};
   return e;
 }
 
@@ -142,6 +145,40 @@ TEST(LearningSession, ReplayingAnyPrefixThenContinuingGivesExactlyTheUninterrupt
       for (std::size_t i = 0; i < log.size(); ++i) EXPECT_EQ(episodes[i].theta, log[i].theta) << "episode " << i;
     }
   }
+}
+
+// The session hands the learner each sample's task_success from its "success" metric, live and in a
+// replay: with learner.elitist_prefers_success the final mean is the best-returning sample among
+// those the (made-up) metric calls a success, found here by brute force over the log, and not the
+// best-returning sample overall (which the elitist mean alone would take).
+TEST(LearningSession, TheSuccessMetricReachesTheElitistLearnerLiveAndInAReplay) {
+  Settings s = small_arm("peppcer");
+  s.learner.elitist_mean = true;
+  s.learner.elitist_prefers_success = true;
+  const TaskShape shape = task_shape(s);
+  LearningSession live = make_session(s, shape);
+  std::vector<LoggedEpisode> log;
+  run_live(live, shape, log);
+  double best_success = -std::numeric_limits<double>::infinity(), best_any = best_success;
+  Eigen::MatrixXd best_success_theta;
+  for (const LoggedEpisode& e : log) {
+    if (e.kind != EpisodeKind::kSample) continue;
+    best_any = std::max(best_any, e.total_return());
+    if (e.metric("success") >= 0.5 && e.total_return() > best_success) {
+      best_success = e.total_return();
+      best_success_theta = e.theta;
+    }
+  }
+  ASSERT_LT(best_success, best_any) << "the best sample must not be a success for the test to mean anything";
+  const auto& learner = dynamic_cast<const RewardWeightedLearner&>(live.learner());
+  EXPECT_EQ(learner.elite_return(), best_success);
+  EXPECT_EQ(live.learner().mean_theta(), best_success_theta);
+  LearningSession replayed = make_session(s, shape);
+  for (LoggedEpisode e : log) {
+    e.task_success = false;  // as a log reader that did not derive it would hand it over
+    replayed.replay(e);
+  }
+  EXPECT_EQ(replayed.learner().mean_theta(), best_success_theta);
 }
 
 TEST(LearningSession, ANanRewardIsRejectedCountedReplacedAndNeverLearnedFrom) {

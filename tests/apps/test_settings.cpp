@@ -178,6 +178,25 @@ TEST(Settings, TheElitistMinReturnIsCheckedAndReachesTheLearner) {
   }
 }
 
+// learner.elitist_prefers_success: off by default, refused without the elitist mean, and what it is
+// reaches the learner and round-trips through settings.toml.
+TEST(Settings, TheElitistPrefersSuccessSettingIsCheckedAndReachesTheLearner) {
+  Settings s;
+  const lsps::learner::TaskShape shape = task_shape(s);
+  auto prefers_success_of = [&](const Settings& settings) {
+    const std::unique_ptr<lsps::learner::Learner> l = make_learner(settings, shape);
+    return dynamic_cast<const lsps::learner::RewardWeightedLearner&>(*l).common_options().elitist_prefers_success;
+  };
+  EXPECT_FALSE(prefers_success_of(s));
+  apply_override(s, "learner.elitist_prefers_success=true");
+  EXPECT_NE(error_of([&] { validate(s); }).find("learner.elitist_prefers_success needs learner.elitist_mean"),
+            std::string::npos);
+  apply_override(s, "learner.elitist_mean=true");
+  validate(s);
+  EXPECT_TRUE(prefers_success_of(s));
+  EXPECT_TRUE(parse_settings(to_toml(s), "settings.toml").learner.elitist_prefers_success);
+}
+
 // The one-leg-stand reward's bar: off by default, alpha_low refused without a bar, negative or
 // non-finite values refused, both written and read back.
 TEST(Settings, TheLowHeadSettingsAreChecked) {

@@ -523,6 +523,65 @@ TEST(Learners, ElitistMinReturnKeepsThePapersEmUntilARolloutReachesIt) {
   EXPECT_THROW(Peppcer(phi, start, bad), std::invalid_argument);
 }
 
+// elitist_prefers_success: a rollout the task called a success (Rollout::task_success) outranks every
+// other, and a successful elite is the mean whatever its return. Three learners are told the same
+// batches (no success in the first two, then successes that are never a batch's best return):
+// - with a threshold above every return, it is the paper's EM bit for bit until the first success,
+//   then the mean is the best-returning *successful* rollout so far (brute force over every rollout
+//   told), not the best-returning one; W and the variances are the paper's EM step throughout;
+// - with no threshold, it is the plain elitist learner bit for bit until the first success, then
+//   the same successful rollout.
+TEST(Learners, ElitistPrefersSuccessTakesTheBestSuccessfulRolloutOnceThereIsOne) {
+  ElitistToy t;
+  const Eigen::MatrixXd& phi = t.phi;
+  const PeppcerOptions& o = t.o;
+  PeppcerOptions prefers = t.elitist_options;
+  prefers.common.elitist_prefers_success = true;
+  PeppcerOptions prefers_high = prefers;
+  prefers_high.common.elitist_min_return = 1e300;
+  Peppcer gated(phi, t.start, prefers_high), ungated(phi, t.start, prefers), plain(phi, t.start, t.elitist_options);
+  Peppcer reference(phi, t.start, o);
+  rt::Rng rng(21);
+  double best_success = -std::numeric_limits<double>::infinity(), best_any = best_success;
+  Eigen::MatrixXd best_success_theta, best_any_theta;
+  bool elite_was_not_the_best = false;
+  for (int update = 0; update < 5; ++update) {
+    RolloutBatch batch = batch_of(gated, t.toy, rng, 10);
+    std::size_t batch_best = 0;
+    for (std::size_t i = 1; i < batch.size(); ++i)
+      if (batch[i].total_return() > batch[batch_best].total_return()) batch_best = i;
+    for (std::size_t i = 0; i < batch.size(); ++i) batch[i].task_success = update >= 2 && i % 3 == 1 && i != batch_best;
+    track_best(batch, best_any, best_any_theta);
+    for (const Rollout& r : batch)
+      if (r.task_success && r.total_return() > best_success) {
+        best_success = r.total_return();
+        best_success_theta = r.theta;
+      }
+    Peppcer paper_step(phi, gated.policy(), o);
+    ASSERT_TRUE(paper_step.update(batch).ok);
+    ASSERT_TRUE(gated.update(batch).ok);
+    ASSERT_TRUE(ungated.update(batch).ok);
+    ASSERT_TRUE(plain.update(batch).ok);
+    if (update < 2) {
+      ASSERT_TRUE(reference.update(batch).ok);
+      EXPECT_EQ(gated.policy().mean, reference.policy().mean) << "update " << update;
+      EXPECT_EQ(ungated.policy().mean, plain.policy().mean) << "update " << update;
+      EXPECT_EQ(ungated.policy().mean, best_any_theta) << "update " << update;
+      EXPECT_FALSE(gated.elite_is_success());
+    } else {
+      EXPECT_EQ(gated.policy().mean, best_success_theta) << "update " << update;
+      EXPECT_EQ(ungated.policy().mean, best_success_theta) << "update " << update;
+      EXPECT_EQ(gated.elite_return(), best_success) << "update " << update;
+      EXPECT_TRUE(gated.elite_is_success());
+      elite_was_not_the_best = elite_was_not_the_best || best_success < best_any;
+    }
+    EXPECT_EQ(gated.policy().projection, paper_step.policy().projection) << "update " << update;
+    EXPECT_EQ(gated.policy().variance, paper_step.policy().variance) << "update " << update;
+  }
+  EXPECT_TRUE(elite_was_not_the_best) << "the best successful rollout must differ from the best one for the test to mean anything";
+  EXPECT_EQ(plain.policy().mean, best_any_theta);  // without the option: the best return
+}
+
 // mirrored_sampling: proposals come in pairs whose Z and E are exact negatives (Θ₁ + Θ₂ = 2M to
 // rounding), the first of each pair is what the unmirrored learner draws with the same generator
 // state, an odd batch's unpaired draw is not mirrored after the update (the pair would straddle two

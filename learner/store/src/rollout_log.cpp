@@ -106,6 +106,7 @@ LoggedEpisode decode_episode(const std::string& payload) {
     const double v = r.get<double>();
     e.metrics.emplace_back(std::move(name), v);
   }
+  e.derive_task_success();
   if (!r.at_end()) throw std::runtime_error("record longer than its contents");
   return e;
 }

@@ -190,6 +190,31 @@ TEST(RolloutLog, RoundTripsEveryField) {
   EXPECT_THROW(RolloutLogWriter::create(dir / "r.lsrl"), std::runtime_error);  // never overwrites a log
 }
 
+// Rollout::task_success is not stored: the reader derives it from the task's "success" metric
+// (>= 0.5), so a resumed run's learner and `lsps update` see what the live run's did.
+TEST(RolloutLog, TheSuccessMetricIsReadBackAsTheRolloutsTaskSuccess) {
+  const fs::path dir = fresh_dir("log_task_success");
+  const std::vector<std::pair<double, bool>> cases = {{1.0, true}, {0.5, true}, {0.49, false}, {0.0, false}};
+  {
+    RolloutLogWriter w = RolloutLogWriter::create(dir / "r.lsrl");
+    for (std::size_t i = 0; i < cases.size(); ++i) {
+      LoggedEpisode e = sample_episode(i + 1);
+      e.metrics = {{"head_height_m", 0.43}, {"success", cases[i].first}};
+      e.task_success = !cases[i].second;  // the opposite: the file must not be where it comes from
+      w.append(e);
+    }
+    LoggedEpisode none = sample_episode(cases.size() + 1);
+    none.metrics = {{"head_height_m", 0.43}};  // a task without a success metric
+    none.task_success = true;
+    w.append(none);
+    w.sync();
+  }
+  const RolloutLogScan scan = scan_rollout_log(dir / "r.lsrl");
+  ASSERT_EQ(scan.episodes.size(), cases.size() + 1);
+  for (std::size_t i = 0; i < cases.size(); ++i) EXPECT_EQ(scan.episodes[i].task_success, cases[i].second) << i;
+  EXPECT_FALSE(scan.episodes.back().task_success);
+}
+
 TEST(RolloutLog, ATornTailIsDetectedAndDroppedAtEveryByte) {
   const fs::path dir = fresh_dir("log_torn");
   {

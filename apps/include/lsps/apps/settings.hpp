@@ -55,6 +55,9 @@ struct LearnerSettings {
   // RewardWeightedOptions::elitist_min_return: with elitist_mean, the best rollout is the mean only
   // once its return is at least this (-inf: from the first update).
   double elitist_min_return = -std::numeric_limits<double>::infinity();
+  // RewardWeightedOptions::elitist_prefers_success: with elitist_mean, a rollout the task called a
+  // success (its "success" metric) outranks every other and is the mean whatever its return.
+  bool elitist_prefers_success = false;
   bool mirrored_sampling = false;  // RewardWeightedOptions::mirrored_sampling: proposals in pairs M ± noise
   // Conventions that change results (learner/README.md). residual_mean: the mean the W/σ² steps'
   // residuals a − Mφ use — "updated" (M_new of eq. 19: the ECM order, monotone) or "sampling"

@@ -51,6 +51,9 @@ struct LoggedEpisode : Rollout {
       if (n == name) return v;
     return fallback;
   }
+  // Rollout::task_success from the metrics (call after they are filled in: the session does on
+  // accept, the rollout log's reader on decode).
+  void derive_task_success() { task_success = metric(kSuccessMetricName, 0.0) >= 0.5; }
   // The learner's part, as the learner takes it (a batch is a vector of Rollouts).
   const Rollout& rollout() const { return *this; }
 };

@@ -61,6 +61,17 @@ struct RewardWeightedOptions {
   // search (two one-leg-stand seeds never lifted the foot); once a rollout has done the task (the
   // return of a success), keeping it is what makes every later evaluation stand.
   double elitist_min_return = -std::numeric_limits<double>::infinity();
+  // With elitist_mean: a rollout the task called a success (Rollout::task_success) outranks every
+  // rollout it did not, whatever their returns (among successes, and among the others, the higher
+  // return wins), and a successful elite is the mean whatever its return (elitist_min_return
+  // holds back only an elite that is not a success). So from the update after the first success
+  // the mean is the best-returning successful rollout's Θ, and on a deterministic plant every
+  // later evaluation is a success; before it the elitist mean works as without this option. Why:
+  // a return threshold only approximates the task's own judgement. On the one-leg stand a tilted
+  // sole with the head kept can return more than a flat sole 5 cm up with the head at the success
+  // bar, so the elite of the best return alone sat a few millimetres of head under the bar (7 of
+  // 60 runs), and a success returning under the threshold made the mean wait for a later one.
+  bool elitist_prefers_success = false;
   // Mirrored (antithetic) sampling (off = the paper's independent draws): every second proposal of
   // a policy is the mirror of the one before it, Z → −Z and E → −E (rt::mirror_episode), so a batch
   // is pairs Θ = M ± (W Zᵀ + E). Each sample is still a draw of eq. 9's Gaussian, so the EM's
@@ -92,10 +103,13 @@ class RewardWeightedLearner : public Learner {
   std::uint64_t version() const override { return version_; }
   bool observe_evaluation(double eval_return, bool now) override;
   std::uint64_t guard_restores() const { return guard_restores_; }
-  // The best rollout seen (elitist_mean): its return (−inf before the first update) and its Θ.
-  // It is the mean once elite_return() >= elitist_min_return.
+  // The best rollout seen (elitist_mean; a successful one first with elitist_prefers_success): its
+  // return (−inf before the first update), its Θ and whether the task called it a success. It is
+  // the mean once elite_return() >= elitist_min_return (or, with elitist_prefers_success, once it
+  // is a success).
   double elite_return() const { return elite_return_; }
   const Eigen::MatrixXd& elite_theta() const { return elite_theta_; }
+  bool elite_is_success() const { return elite_success_; }
 
   const LatentPolicy& policy() const { return policy_; }
   const Eigen::MatrixXd& features() const { return features_; }
@@ -138,6 +152,7 @@ class RewardWeightedLearner : public Learner {
   WeightedActions workspace_;  // each update's prepared data, kept so that its storage is reused
   double elite_return_ = -std::numeric_limits<double>::infinity();  // elitist_mean's record
   Eigen::MatrixXd elite_theta_;
+  bool elite_success_ = false;
 };
 
 // Turns a batch into the weighted data of one update: drops aborted rollouts (counted in

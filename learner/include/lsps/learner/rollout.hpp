@@ -8,6 +8,11 @@
 
 namespace lsps::learner {
 
+// The episode metric by which a task says an episode did the task (1) or not (0); the same name as
+// hal::kSuccessMetric, which the run library checks at compile time (the learner does not include
+// the hal).
+inline constexpr const char* kSuccessMetricName = "success";
+
 struct Rollout {
   Eigen::MatrixXd theta;     // Θ (D × P) the episode executed: a_t = Θ φ_t
   Eigen::MatrixXd latent_z;  // Z (P × N) it was drawn with; may be empty (CMA-ES, PoWER)
@@ -22,6 +27,9 @@ struct Rollout {
   bool completed = true;        // all T steps ran
   bool aborted = false;         // cut short by a fault: never used for learning
   bool reward_nonfinite = false;
+  // The task called the episode a success (its "success" metric, kSuccessMetricName, was >= 0.5).
+  // False for a task without one. Only RewardWeightedOptions::elitist_prefers_success reads it.
+  bool task_success = false;
 
   // R = Σ_t r_t + r_{T+1} (paper eq. 2).
   double total_return() const { return rewards.sum() + terminal_reward; }
