@@ -21,6 +21,13 @@ std::string error_of(const std::function<void()>& f) {
   }
   return "";
 }
+
+// The common options of the reward-weighted learner that `lsps train` builds from these settings.
+lsps::learner::RewardWeightedOptions reward_weighted_options_of(const Settings& s) {
+  const std::unique_ptr<lsps::learner::Learner> l = make_learner(s, task_shape(s));
+  return dynamic_cast<const lsps::learner::RewardWeightedLearner&>(*l).common_options();
+}
+
 }  // namespace
 
 TEST(Settings, TomlOverridesDefaultsAndLeavesTheRestAlone) {
@@ -137,15 +144,10 @@ TEST(Settings, TheCmaesDecompositionGapIsCheckedAndReachesTheLearner) {
 // The elitist mean: off by default, refused where the learner has none, and it reaches the learner.
 TEST(Settings, TheElitistMeanIsCheckedAndReachesTheLearner) {
   Settings s;
-  const lsps::learner::TaskShape shape = task_shape(s);
-  auto elitist_of = [&](const Settings& settings) {
-    const std::unique_ptr<lsps::learner::Learner> l = make_learner(settings, shape);
-    return dynamic_cast<const lsps::learner::RewardWeightedLearner&>(*l).common_options().elitist_mean;
-  };
-  EXPECT_FALSE(elitist_of(s));
+  EXPECT_FALSE(reward_weighted_options_of(s).elitist_mean);
   apply_override(s, "learner.elitist_mean=true");
   validate(s);
-  EXPECT_TRUE(elitist_of(s));
+  EXPECT_TRUE(reward_weighted_options_of(s).elitist_mean);
   EXPECT_TRUE(parse_settings(to_toml(s), "settings.toml").learner.elitist_mean);
   for (const char* a : {"power-adaptive", "cmaes"}) {
     s.run.algorithm = a;
@@ -157,19 +159,14 @@ TEST(Settings, TheElitistMeanIsCheckedAndReachesTheLearner) {
 // back as -inf, refused without the elitist mean or as NaN / +inf, and it reaches the learner.
 TEST(Settings, TheElitistMinReturnIsCheckedAndReachesTheLearner) {
   Settings s;
-  const lsps::learner::TaskShape shape = task_shape(s);
-  auto min_return_of = [&](const Settings& settings) {
-    const std::unique_ptr<lsps::learner::Learner> l = make_learner(settings, shape);
-    return dynamic_cast<const lsps::learner::RewardWeightedLearner&>(*l).common_options().elitist_min_return;
-  };
-  EXPECT_EQ(min_return_of(s), -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(reward_weighted_options_of(s).elitist_min_return, -std::numeric_limits<double>::infinity());
   EXPECT_EQ(parse_settings(to_toml(s), "settings.toml").learner.elitist_min_return,
             -std::numeric_limits<double>::infinity());
   apply_override(s, "learner.elitist_min_return=0.03");
   EXPECT_NE(error_of([&] { validate(s); }).find("needs learner.elitist_mean"), std::string::npos);
   apply_override(s, "learner.elitist_mean=true");
   validate(s);
-  EXPECT_EQ(min_return_of(s), 0.03);
+  EXPECT_EQ(reward_weighted_options_of(s).elitist_min_return, 0.03);
   EXPECT_EQ(parse_settings(to_toml(s), "settings.toml").learner.elitist_min_return, 0.03);
   for (const char* bad : {"learner.elitist_min_return=nan", "learner.elitist_min_return=inf"}) {
     Settings b = s;
@@ -182,18 +179,13 @@ TEST(Settings, TheElitistMinReturnIsCheckedAndReachesTheLearner) {
 // reaches the learner and round-trips through settings.toml.
 TEST(Settings, TheElitistPrefersSuccessSettingIsCheckedAndReachesTheLearner) {
   Settings s;
-  const lsps::learner::TaskShape shape = task_shape(s);
-  auto prefers_success_of = [&](const Settings& settings) {
-    const std::unique_ptr<lsps::learner::Learner> l = make_learner(settings, shape);
-    return dynamic_cast<const lsps::learner::RewardWeightedLearner&>(*l).common_options().elitist_prefers_success;
-  };
-  EXPECT_FALSE(prefers_success_of(s));
+  EXPECT_FALSE(reward_weighted_options_of(s).elitist_prefers_success);
   apply_override(s, "learner.elitist_prefers_success=true");
   EXPECT_NE(error_of([&] { validate(s); }).find("learner.elitist_prefers_success needs learner.elitist_mean"),
             std::string::npos);
   apply_override(s, "learner.elitist_mean=true");
   validate(s);
-  EXPECT_TRUE(prefers_success_of(s));
+  EXPECT_TRUE(reward_weighted_options_of(s).elitist_prefers_success);
   EXPECT_TRUE(parse_settings(to_toml(s), "settings.toml").learner.elitist_prefers_success);
 }
 
