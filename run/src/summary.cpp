@@ -7,7 +7,7 @@
 #include <string_view>
 
 #include "lsps/hal/control_task.hpp"
-#include "lsps/learner/rollout.hpp"
+#include "lsps/learner/logged_episode.hpp"
 #include "lsps/learner/store/atomic_file.hpp"
 
 namespace lsps::run {
@@ -22,8 +22,7 @@ nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::js
 
 FirstSuccess find_first_success(const std::vector<learner::IterationPoint>& history) {
   for (const learner::IterationPoint& p : history)
-    for (const auto& [name, value] : p.eval_metrics)
-      if (name == hal::kSuccessMetric && value >= 0.5) return FirstSuccess{true, p.iteration, p.rollouts, p.wall_s};
+    if (learner::metrics_say_success(p.eval_metrics)) return FirstSuccess{true, p.iteration, p.rollouts, p.wall_s};
   return FirstSuccess{};
 }
 
