@@ -16,14 +16,15 @@ import lsps
 
 
 def first_batch(run, by):
+    # The log is in the order the rollouts ran (what nao-first-sample.py counts by, too).
     samples = [e for e in lsps.read_rollout_log(run + "/rollouts.lsrl") if e.kind == "sample" and e.usable]
     batch = [e for e in samples if e.iteration == 0]
     if not batch:
         return None
     best_return = max(e.terminal_reward for e in batch)
-    upright = [dict(e.metrics)["right_foot_min_m"] for e in batch if dict(e.metrics)["head_fraction"] >= 0.95]
-    early = sorted(samples, key=lambda e: e.episode_id)[:by]
-    return best_return, (max(upright) if upright else float("-inf")), any(e.task_success for e in early)
+    metrics = [dict(e.metrics) for e in batch]
+    upright = [m["right_foot_min_m"] for m in metrics if m["head_fraction"] >= 0.95]
+    return best_return, (max(upright) if upright else float("-inf")), any(e.task_success for e in samples[:by])
 
 
 def quarters(rows, key, name, scale):
