@@ -31,6 +31,10 @@ RewardWeightedLearner::RewardWeightedLearner(Eigen::MatrixXd features, LatentPol
     throw std::invalid_argument("elitist_min_return must be a number below +inf (-inf: from the first update)");
   if (!(options_.exploration_rate > 0.0 && options_.exploration_rate <= 1.0))
     throw std::invalid_argument("exploration_rate must be in (0, 1]");
+  if (!(options_.elite_miss_shrink > 0.0 && options_.elite_miss_shrink <= 1.0))
+    throw std::invalid_argument("elite_miss_shrink must be in (0, 1]");
+  if (options_.elite_miss_shrink < 1.0 && !(options_.elitist_mean && options_.guard_fraction > 0.0))
+    throw std::invalid_argument("elite_miss_shrink < 1 needs elitist_mean and guard_fraction > 0");
   const rt::PolicySize size{policy_.joints(), policy_.features(), policy_.latent()};
   if (const rt::Status st = rt::check_size<Cap>(size); !rt::ok(st))
     throw std::invalid_argument(std::string("policy size: ") + rt::to_string(st));
@@ -181,6 +185,8 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
   double elite_return = elite_return_;
   bool elite_success = elite_success_;
   const Eigen::MatrixXd* elite_theta = &elite_theta_;
+  bool mean_is_elite = false;  // the mean below is the elite (a successful one with elitist_prefers_success)
+  bool missed = false;         // elite_miss_shrink narrowed this update's exploration
   if (stepped && options_.elitist_mean) {
     const bool rank_success = options_.elitist_prefers_success;
     for (const Rollout* r : valid) {
@@ -191,12 +197,19 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
         elite_theta = &r->theta;
       }
     }
-    if (elite_theta->size() != 0 && (elite_success || elite_return >= options_.elitist_min_return))
+    if (elite_theta->size() != 0 && (elite_success || elite_return >= options_.elitist_min_return)) {
       next.mean = *elite_theta;
+      mean_is_elite = elite_success || !rank_success;
+    }
   }
   if (stepped) {
     damp_exploration(total_exploration_variance(from.projection, from.variance), options_.exploration_rate,
                      next.projection, next.variance);
+    if (mean_is_elite && options_.elite_miss_shrink < 1.0 && batch_missed_elite(valid, elite_return)) {
+      next.variance = from.variance * options_.elite_miss_shrink;
+      next.projection = from.projection * std::sqrt(options_.elite_miss_shrink);
+      missed = true;
+    }
     limit_variance(next.variance);
     stepped = validate(next);
   }
@@ -212,12 +225,21 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
     elite_success_ = elite_success;
   }
   memory_.commit(valid);
+  if (missed) ++elite_misses_;
   ++version_;
   at_best_ = false;
   refresh_rt_policy();
   Result done = Result::success();
   done.rejected_rollouts = rejected;
   return done;
+}
+
+bool RewardWeightedLearner::batch_missed_elite(const std::vector<const Rollout*>& batch_rollouts,
+                                               double elite_return) const {
+  const double bar = options_.guard_fraction * elite_return;
+  for (const Rollout* r : batch_rollouts)
+    if (r->total_return() >= bar) return false;
+  return true;
 }
 
 void RewardWeightedLearner::restore_best() {

@@ -189,6 +189,26 @@ TEST(Settings, TheElitistPrefersSuccessSettingIsCheckedAndReachesTheLearner) {
   EXPECT_TRUE(parse_settings(to_toml(s), "settings.toml").learner.elitist_prefers_success);
 }
 
+// learner.elite_miss_shrink: off (1) by default, refused outside (0, 1] and without the elitist mean
+// and the guard's fraction (its bar), and what it is reaches the learner and round-trips.
+TEST(Settings, TheEliteMissShrinkSettingIsCheckedAndReachesTheLearner) {
+  Settings s;
+  EXPECT_EQ(reward_weighted_options_of(s).elite_miss_shrink, 1.0);
+  for (const char* bad : {"learner.elite_miss_shrink=0", "learner.elite_miss_shrink=1.5", "learner.elite_miss_shrink=nan"}) {
+    Settings b = s;
+    apply_override(b, bad);
+    EXPECT_NE(error_of([&] { validate(b); }).find("learner.elite_miss_shrink must be in (0, 1]"), std::string::npos) << bad;
+  }
+  apply_override(s, "learner.elite_miss_shrink=0.5");
+  EXPECT_NE(error_of([&] { validate(s); }).find("learner.elite_miss_shrink < 1 needs"), std::string::npos);
+  apply_override(s, "learner.elitist_mean=true");
+  EXPECT_NE(error_of([&] { validate(s); }).find("learner.elite_miss_shrink < 1 needs"), std::string::npos);
+  apply_override(s, "learner.guard_fraction=0.5");
+  validate(s);
+  EXPECT_EQ(reward_weighted_options_of(s).elite_miss_shrink, 0.5);
+  EXPECT_EQ(parse_settings(to_toml(s), "settings.toml").learner.elite_miss_shrink, 0.5);
+}
+
 // The one-leg-stand reward's bar: off by default, alpha_low refused without a bar, negative or
 // non-finite values refused, both written and read back.
 TEST(Settings, TheLowHeadSettingsAreChecked) {

@@ -582,6 +582,82 @@ TEST(Learners, ElitistPrefersSuccessTakesTheBestSuccessfulRolloutOnceThereIsOne)
   EXPECT_EQ(plain.policy().mean, best_any_theta);  // without the option: the best return
 }
 
+// elite_miss_shrink: with the elitist mean on a successful elite, an update whose batch has no
+// rollout returning guard_fraction × the elite's return or more keeps the previous exploration
+// times the factor (σ² × f, W × √f: checked against the policy before the update, not against the
+// learner's own arithmetic); every other update's exploration is the paper EM's from the same
+// policy and batch, bit for bit (before the first success even a batch that misses, and after it a
+// batch with one rollout over the bar). The mean stays the elite throughout, and the misses are
+// counted.
+TEST(Learners, EliteMissShrinkNarrowsTheExplorationOnlyWhenABatchMissesASuccessfulElite) {
+  ElitistToy t;
+  const Eigen::MatrixXd& phi = t.phi;
+  PeppcerOptions shrinking = t.elitist_options;
+  shrinking.common.elitist_prefers_success = true;
+  shrinking.common.guard_fraction = 0.5;
+  shrinking.common.elite_miss_shrink = 0.25;
+  Peppcer l(phi, t.start, shrinking);
+  rt::Rng rng(23);
+  const auto set_return = [](Rollout& r, double total) {
+    r.rewards.setConstant(total / static_cast<double>(r.rewards.size()));
+    r.terminal_reward = 0.0;
+  };
+  double elite = -std::numeric_limits<double>::infinity();
+  for (int update = 0; update < 5; ++update) {
+    RolloutBatch batch = batch_of(l, t.toy, rng, 10);
+    if (update == 2) batch[4].task_success = true;  // the first success
+    const double success_return = update == 2 ? batch[4].total_return() : elite;
+    // Updates 1 and 3 miss: every rollout under half the record, one just under (update 1's record is
+    // not a success).
+    const double record = update == 1 ? l.elite_return() : success_return;
+    if (update == 1 || update == 3) {
+      for (std::size_t i = 0; i < batch.size(); ++i) set_return(batch[i], 0.1 * record * (1.0 + 0.01 * static_cast<double>(i)));
+      set_return(batch[7], 0.49 * record);  // just under the bar
+    }
+    if (update == 4) {  // one rollout just over the bar, the rest far under it
+      for (std::size_t i = 0; i < batch.size(); ++i) set_return(batch[i], 0.1 * elite * (1.0 + 0.01 * static_cast<double>(i)));
+      set_return(batch[7], 0.51 * elite);
+    }
+    if (update >= 2) elite = success_return;
+    const LatentPolicy before = l.policy();
+    PeppcerOptions paper_options = t.o;
+    Peppcer paper(phi, before, paper_options);
+    ASSERT_TRUE(paper.update(batch).ok);
+    ASSERT_TRUE(l.update(batch).ok);
+    if (update == 3) {
+      EXPECT_EQ(l.policy().variance, (before.variance * 0.25).eval());
+      EXPECT_EQ(l.policy().projection, (before.projection * 0.5).eval());
+      EXPECT_NE(l.policy().variance, paper.policy().variance) << "the EM's estimate must differ for the test to mean anything";
+    } else {
+      EXPECT_EQ(l.policy().projection, paper.policy().projection) << "update " << update;
+      EXPECT_EQ(l.policy().variance, paper.policy().variance) << "update " << update;
+    }
+    if (update >= 2) {
+      EXPECT_TRUE(l.elite_is_success());
+      EXPECT_EQ(l.elite_return(), elite);
+      EXPECT_EQ(l.policy().mean, l.elite_theta());
+    }
+    EXPECT_EQ(l.elite_misses(), update >= 3 ? 1u : 0u) << "update " << update;
+  }
+}
+
+TEST(Learners, EliteMissShrinkIsCheckedAtConstruction) {
+  ElitistToy t;
+  PeppcerOptions o = t.elitist_options;
+  o.common.guard_fraction = 0.5;
+  for (double bad : {0.0, -0.5, 1.5, std::nan("")}) {
+    o.common.elite_miss_shrink = bad;
+    EXPECT_THROW(Peppcer(t.phi, t.start, o), std::invalid_argument) << bad;
+  }
+  o.common.elite_miss_shrink = 0.5;
+  EXPECT_NO_THROW(Peppcer(t.phi, t.start, o));
+  o.common.guard_fraction = 0.0;  // the bar is guard_fraction × the elite's return
+  EXPECT_THROW(Peppcer(t.phi, t.start, o), std::invalid_argument);
+  o.common.guard_fraction = 0.5;
+  o.common.elitist_mean = false;
+  EXPECT_THROW(Peppcer(t.phi, t.start, o), std::invalid_argument);
+}
+
 // mirrored_sampling: proposals come in pairs whose Z and E are exact negatives (Θ₁ + Θ₂ = 2M to
 // rounding), the first of each pair is what the unmirrored learner draws with the same generator
 // state, an odd batch's unpaired draw is not mirrored after the update (the pair would straddle two

@@ -58,6 +58,9 @@ struct LearnerSettings {
   // RewardWeightedOptions::elitist_prefers_success: with elitist_mean, a rollout the task called a
   // success (its "success" metric) outranks every other and is the mean whatever its return.
   bool elitist_prefers_success = false;
+  // RewardWeightedOptions::elite_miss_shrink (1 = off): with elitist_mean, an update whose batch has
+  // no rollout within guard_fraction of the elite's return keeps the previous exploration × this.
+  double elite_miss_shrink = 1.0;
   bool mirrored_sampling = false;  // RewardWeightedOptions::mirrored_sampling: proposals in pairs M ± noise
   // Conventions that change results (learner/README.md). residual_mean: the mean the W/σ² steps'
   // residuals a − Mφ use — "updated" (M_new of eq. 19: the ECM order, monotone) or "sampling"

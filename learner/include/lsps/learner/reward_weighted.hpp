@@ -72,6 +72,16 @@ struct RewardWeightedOptions {
   // bar, so the elite of the best return alone sat a few millimetres of head under the bar (7 of
   // 60 runs), and a success returning under the threshold made the mean wait for a later one.
   bool elitist_prefers_success = false;
+  // With elitist_mean, once the mean is the elite (with elitist_prefers_success: a successful
+  // elite): an update whose batch has no usable rollout returning at least guard_fraction × the
+  // elite's return (a miss: every sample about the elite did much worse than it) does not take the
+  // EM's exploration; it keeps the previous one scaled by this factor (σ² × f and W × √f, then the
+  // variance limits), so the search narrows about an elite that its samples keep falling off.
+  // 1 = off (the EM's exploration after every update); needs guard_fraction > 0. Why: on the
+  // one-leg stand a first success can be a posture from which nearly every sample falls, and the
+  // EM kept its exploration, estimated from the best-ranked of those falls and of older rollouts
+  // far from the elite: one run of 100 (seed 403) stayed at that posture, 5.5 cm up, for 20 updates.
+  double elite_miss_shrink = 1.0;
   // Mirrored (antithetic) sampling (off = the paper's independent draws): every second proposal of
   // a policy is the mirror of the one before it, Z → −Z and E → −E (rt::mirror_episode), so a batch
   // is pairs Θ = M ± (W Zᵀ + E). Each sample is still a draw of eq. 9's Gaussian, so the EM's
@@ -103,6 +113,8 @@ class RewardWeightedLearner : public Learner {
   std::uint64_t version() const override { return version_; }
   bool observe_evaluation(double eval_return, bool now) override;
   std::uint64_t guard_restores() const { return guard_restores_; }
+  // Updates whose exploration elite_miss_shrink narrowed (a batch that missed the elite).
+  std::uint64_t elite_misses() const { return elite_misses_; }
   // The best rollout seen (elitist_mean; a successful one first with elitist_prefers_success): its
   // return (−inf before the first update), its Θ and whether the task called it a success. It is
   // the mean once elite_return() >= elitist_min_return (or, with elitist_prefers_success, once it
@@ -149,6 +161,9 @@ class RewardWeightedLearner : public Learner {
   LatentPolicy best_policy_;
   EliteMemory best_memory_;
   std::uint64_t guard_restores_ = 0;
+  std::uint64_t elite_misses_ = 0;
+  // No usable rollout of this batch returned guard_fraction × elite_return or more.
+  bool batch_missed_elite(const std::vector<const Rollout*>& batch_rollouts, double elite_return) const;
   WeightedActions workspace_;  // each update's prepared data, kept so that its storage is reused
   double elite_return_ = -std::numeric_limits<double>::infinity();  // elitist_mean's record
   Eigen::MatrixXd elite_theta_;
