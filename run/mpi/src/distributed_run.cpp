@@ -7,8 +7,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <limits>
 #include <list>
 #include <map>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -84,20 +86,60 @@ class Outbox {
   std::list<Item> abandoned_;  // to a peer given up on: never waited for (their buffers must live on)
 };
 
-// A message waiting, if any: its source, tag and bytes.
-bool try_receive(int source, int& from, int& tag, Bytes& bytes) {
-  int flag = 0;
-  MPI_Status status;
-  MPI_Iprobe(source, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status);
-  if (!flag) return false;
-  int count = 0;
-  MPI_Get_count(&status, MPI_BYTE, &count);
-  bytes.resize(static_cast<std::size_t>(count));
-  MPI_Recv(bytes.data(), count, MPI_BYTE, status.MPI_SOURCE, status.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-  from = status.MPI_SOURCE;
-  tag = status.MPI_TAG;
-  return true;
-}
+// Receives that never block on a sender. A message is matched with MPI_Improbe and received with
+// MPI_Imrecv, and the loops go on while it comes in. Why: OpenMPI's shared-memory transport sends a
+// message of 4-32 kB as fragments that the sender's own progress pushes, so a sender frozen in the
+// middle of one (SIGSTOP, a frozen host) left a blocking MPI_Recv waiting for ever, and the run
+// with it (the likely cause of one hang in 13 runs of the hung-worker test, whose worker is stopped
+// at a random moment). One receive is in progress at a time; one that takes longer than `stall_s` gives its
+// sender up (its buffer lives on: MPI may still write into it).
+class Inbox {
+ public:
+  enum class Got { kNothing, kMessage, kStalled };
+  Got poll(int source, double stall_s, int& from, int& tag, Bytes& bytes) {
+    if (!current_) {
+      int flag = 0;
+      MPI_Message matched = MPI_MESSAGE_NULL;
+      MPI_Status status;
+      MPI_Improbe(source, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &matched, &status);
+      if (!flag) return Got::kNothing;
+      int count = 0;
+      MPI_Get_count(&status, MPI_BYTE, &count);
+      current_.emplace();
+      current_->bytes.resize(static_cast<std::size_t>(count));
+      current_->from = status.MPI_SOURCE;
+      current_->tag = status.MPI_TAG;
+      current_->started_s = steady_s();
+      MPI_Imrecv(current_->bytes.data(), count, MPI_BYTE, &matched, &current_->request);
+    }
+    int done = 0;
+    MPI_Test(&current_->request, &done, MPI_STATUS_IGNORE);
+    from = current_->from;
+    tag = current_->tag;
+    if (done) {
+      bytes.swap(current_->bytes);
+      current_.reset();
+      return Got::kMessage;
+    }
+    if (steady_s() - current_->started_s <= stall_s) return Got::kNothing;
+    abandoned_.push_back(std::move(*current_));  // a vector's move keeps its buffer where MPI writes
+    current_.reset();
+    return Got::kStalled;
+  }
+
+ private:
+  struct Receiving {
+    Bytes bytes;
+    MPI_Request request = MPI_REQUEST_NULL;
+    int from = 0;
+    int tag = 0;
+    double started_s = 0.0;
+  };
+  std::optional<Receiving> current_;
+  std::list<Receiving> abandoned_;  // from a sender given up on mid-message: never waited for
+};
+
+constexpr double kWaitForever = std::numeric_limits<double>::infinity();
 
 // The counters of a worker's RT side, summed on rank 0 (the strings are rank 0's own).
 constexpr int kReportFields = 24;
@@ -222,6 +264,7 @@ RunSummary train_rank0(Job& job, Rig& rig, std::unique_ptr<learner::Learner> lea
   std::deque<std::uint64_t> unsent;  // ids waiting for a worker with room
   int lost_workers = 0;
   Outbox outbox;
+  Inbox inbox;
   Bytes message;
   std::string failure;
   bool stopped_by_request = false;
@@ -230,6 +273,23 @@ RunSummary train_rank0(Job& job, Rig& rig, std::unique_ptr<learner::Learner> lea
     for (Pending& p : order)
       if (p.id == id) return &p;
     return nullptr;
+  };
+  // A worker given up on (silent, or stopped in the middle of a message): its episodes go to the
+  // others, first in line (results are keyed by id, so the run is the same whoever runs them).
+  // With none left, the run stops.
+  auto give_up_on = [&](WorkerSlot& w, const char* what, double for_s) {
+    char text[240];
+    std::snprintf(text, sizeof text,
+                  "worker rank %d sent nothing for %.0f s%s with %zu episode(s) to run: they go to the other workers",
+                  w.rank, for_s, what, w.in_flight.size());
+    w.stopped = true;
+    ++lost_workers;
+    outbox.abandon(w.rank);
+    unsent.insert(unsent.begin(), w.in_flight.begin(), w.in_flight.end());
+    w.in_flight.clear();
+    run.note(text);
+    if (!options.quiet) std::fprintf(stderr, "lsps: %s\n", text);
+    if (lost_workers == tc.workers) throw RunError(ErrorKind::kRun, "every worker rank went silent");
   };
 
   // Back to the learner in id order (metrics first, as the RT side publishes them), as far as the
@@ -293,11 +353,17 @@ RunSummary train_rank0(Job& job, Rig& rig, std::unique_ptr<learner::Learner> lea
       outbox.reap();
       // Results, in whatever order they come.
       int from = 0, tag = 0;
-      while (try_receive(MPI_ANY_SOURCE, from, tag, message)) {
+      for (;;) {
+        const Inbox::Got got = inbox.poll(MPI_ANY_SOURCE, dist.worker_silence_s, from, tag, message);
+        if (got == Inbox::Got::kNothing) break;
         busy = true;
         if (from < 1 || from > tc.workers) continue;
         WorkerSlot& w = workers[static_cast<std::size_t>(from - 1)];
         if (w.stopped) continue;  // a worker given up on that came back: its episodes ran elsewhere
+        if (got == Inbox::Got::kStalled) {
+          give_up_on(w, " of a message it had begun", steady_s() - w.last_heard_s);
+          continue;
+        }
         w.last_heard_s = steady_s();
         if (tag == kFailed) {
           w.stopped = true;
@@ -328,26 +394,11 @@ RunSummary train_rank0(Job& job, Rig& rig, std::unique_ptr<learner::Learner> lea
         p->episode = Bytes{};
       }
       if (deliver()) busy = true;
-      // A worker with episodes that stays silent (hung, its host frozen or cut off) is given up
-      // on: its episodes go to the others, first in line (results are keyed by id, so the run is
-      // the same whoever runs them). With none left, the run stops.
+      // A worker with episodes that stays silent (hung, its host frozen or cut off) is given up on.
       const double now = steady_s();
       for (WorkerSlot& w : workers)
-        if (!w.stopped && !w.in_flight.empty() && now - w.last_heard_s > dist.worker_silence_s) {
-          char text[200];
-          std::snprintf(text, sizeof text,
-                        "worker rank %d sent nothing for %.0f s with %zu episode(s) to run: they go to the other "
-                        "workers",
-                        w.rank, now - w.last_heard_s, w.in_flight.size());
-          w.stopped = true;
-          ++lost_workers;
-          outbox.abandon(w.rank);
-          unsent.insert(unsent.begin(), w.in_flight.begin(), w.in_flight.end());
-          w.in_flight.clear();
-          run.note(text);
-          if (!options.quiet) std::fprintf(stderr, "lsps: %s\n", text);
-          if (lost_workers == tc.workers) throw RunError(ErrorKind::kRun, "every worker rank went silent");
-        }
+        if (!w.stopped && !w.in_flight.empty() && now - w.last_heard_s > dist.worker_silence_s)
+          give_up_on(w, "", now - w.last_heard_s);
       if (!busy) idle();
     }
   } catch (const RunError& e) {
@@ -378,11 +429,16 @@ RunSummary train_rank0(Job& job, Rig& rig, std::unique_ptr<learner::Learner> lea
     while (waiting > 0 && steady_s() < give_up) {
       outbox.reap();
       int from = 0, tag = 0;
-      if (!try_receive(MPI_ANY_SOURCE, from, tag, message)) {
+      const Inbox::Got got = inbox.poll(MPI_ANY_SOURCE, dist.worker_silence_s, from, tag, message);
+      if (got == Inbox::Got::kNothing) {
         idle();
         continue;
       }
       if (from < 1 || from > tc.workers || workers[static_cast<std::size_t>(from - 1)].stopped) continue;
+      if (got == Inbox::Got::kStalled) {  // its report will not come: waiting runs out, reports incomplete
+        workers[static_cast<std::size_t>(from - 1)].stopped = true;
+        continue;
+      }
       if (tag == kReport) {
         add_report(message, rt, first);
         first = false;
@@ -428,6 +484,7 @@ RunSummary train_rank0(Job& job, Rig& rig, std::unique_ptr<learner::Learner> lea
 
 RtReport serve_episodes(Job& job, Rig& rig, const RunOptions& options) {
   Outbox outbox;
+  Inbox inbox;
   RolloutWorker worker(rig, options);
   try {
     worker.start();
@@ -443,7 +500,9 @@ RtReport serve_episodes(Job& job, Rig& rig, const RunOptions& options) {
   for (;;) {
     bool busy = false;
     int from = 0, tag = 0;
-    while (!stopping && try_receive(0, from, tag, message)) {
+    // Rank 0 is never given up on here: a message from it may take as long as it takes, and the
+    // loop goes on (its stop request, its episodes) meanwhile.
+    while (!stopping && inbox.poll(0, kWaitForever, from, tag, message) == Inbox::Got::kMessage) {
       busy = true;
       if (tag == kStop) stopping = true;
       if (tag == kEpisode) queued.push_back(std::move(message));
