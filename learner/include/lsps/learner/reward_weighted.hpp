@@ -77,7 +77,8 @@ struct RewardWeightedOptions {
   // elite's return (a miss: every sample about the elite did much worse than it) does not take the
   // EM's exploration; it keeps the previous one scaled by this factor (σ² × f and W × √f, then the
   // variance limits), so the search narrows about an elite that its samples keep falling off.
-  // 1 = off (the EM's exploration after every update); needs guard_fraction > 0. Why: on the
+  // Returns are taken as non-negative, as the EM's weights need (the bar is a fraction of the
+  // elite's). 1 = off (the EM's exploration after every update); needs guard_fraction > 0. Why: on the
   // one-leg stand a first success can be a posture from which nearly every sample falls, and the
   // EM kept its exploration, estimated from the best-ranked of those falls and of older rollouts
   // far from the elite: one run of 100 (seed 403) stayed at that posture, 5.5 cm up, for 20 updates.
