@@ -203,12 +203,14 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
     }
   }
   if (stepped) {
-    damp_exploration(total_exploration_variance(from.projection, from.variance), options_.exploration_rate,
-                     next.projection, next.variance);
-    if (mean_is_elite && options_.elite_miss_shrink < 1.0 && batch_missed_elite(valid, elite_return)) {
+    // A miss about the elite replaces the EM's exploration outright, so it is not damped first.
+    missed = mean_is_elite && options_.elite_miss_shrink < 1.0 && batch_missed_elite(valid, elite_return);
+    if (missed) {
       next.variance = from.variance * options_.elite_miss_shrink;
       next.projection = from.projection * std::sqrt(options_.elite_miss_shrink);
-      missed = true;
+    } else {
+      damp_exploration(total_exploration_variance(from.projection, from.variance), options_.exploration_rate,
+                       next.projection, next.variance);
     }
     limit_variance(next.variance);
     stepped = validate(next);
