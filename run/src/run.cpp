@@ -113,6 +113,7 @@ struct Run::State {
   void fill_results() {
     RunSummary& sum = summary;
     sum.counters = session->counters();
+    sum.learner_counters = session->learner().counters();
     sum.iterations_done = session->round();
     const auto& h = session->history();
     sum.first_eval_return = h.empty() ? std::nan("") : h.front().eval_return;

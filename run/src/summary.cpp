@@ -58,6 +58,7 @@ std::string summary_json(const RunSummary& s) {
   c["rejected_aborted"] = s.counters.rejected_aborted;
   c["update_failures"] = s.counters.update_failures;
   c["guard_rejections"] = s.counters.guard_rejections;
+  for (const auto& [n, v] : s.learner_counters) c[n] = v;
   const RtReport& r = s.rt;
   auto& t = j["rt"];
   t["clock"] = r.clock;

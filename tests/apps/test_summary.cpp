@@ -55,3 +55,14 @@ TEST(TimeToSkill, IsWrittenToSummaryJsonAndText) {
   lsps::run::RunSummary none;
   EXPECT_TRUE(nlohmann::json::parse(lsps::run::summary_json(none))["first_success"].is_null());
 }
+
+TEST(RunSummaryJson, CarriesTheLearnersOwnCountersBesideTheSessions) {
+  lsps::run::RunSummary s;
+  s.counters.guard_rejections = 3;
+  s.learner_counters = {{"guard_restores", 3}, {"elite_misses", 7}};
+  const auto j = nlohmann::json::parse(lsps::run::summary_json(s));
+  EXPECT_EQ(j["learner"]["guard_rejections"].get<std::uint64_t>(), 3u) << j.dump();
+  EXPECT_EQ(j["learner"]["guard_restores"].get<std::uint64_t>(), 3u) << j.dump();
+  EXPECT_EQ(j["learner"]["elite_misses"].get<std::uint64_t>(), 7u) << j.dump();
+  EXPECT_FALSE(nlohmann::json::parse(lsps::run::summary_json(lsps::run::RunSummary{}))["learner"].contains("elite_misses"));
+}

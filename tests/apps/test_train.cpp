@@ -227,6 +227,10 @@ TEST(Train, AGuardRejectionIsLoggedCountedAndTheRunEndsOnTheSavedPolicy) {
   EXPECT_GT(sum.counters.guard_rejections, 0u);
   const auto j = nlohmann::json::parse(read_whole_file(dir / "summary.json"));
   EXPECT_EQ(j["learner"]["guard_rejections"].get<std::uint64_t>(), sum.counters.guard_rejections) << j.dump();
+  // The learner's own counters: every rejection sent an update (or, after the last one, the run's
+  // end) back to the best policy; no elitist mean, so no elite misses.
+  EXPECT_EQ(j["learner"]["guard_restores"].get<std::uint64_t>(), sum.counters.guard_rejections) << j.dump();
+  EXPECT_EQ(j["learner"]["elite_misses"].get<std::uint64_t>(), 0u) << j.dump();
   const std::string events = read_whole_file(dir / "events.log");
   std::uint64_t lines = 0;
   for (std::size_t at = events.find("guard: "); at != std::string::npos; at = events.find("guard: ", at + 1)) ++lines;

@@ -638,6 +638,9 @@ TEST(Learners, EliteMissShrinkNarrowsTheExplorationOnlyWhenABatchMissesASuccessf
       EXPECT_EQ(l.policy().mean, l.elite_theta());
     }
     EXPECT_EQ(l.elite_misses(), update >= 3 ? 1u : 0u) << "update " << update;
+    const auto counters = l.counters();  // what the run summary writes
+    ASSERT_EQ(counters.size(), 2u);
+    EXPECT_EQ(counters[1], std::make_pair(std::string("elite_misses"), l.elite_misses()));
   }
 }
 

@@ -6,6 +6,8 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "lsps/learner/result.hpp"
 #include "lsps/learner/rollout.hpp"
@@ -52,6 +54,11 @@ class Learner {
     (void)now;
     return false;
   }
+
+  // What the algorithm itself counts (name, count), beyond the session's counters: written into
+  // the run's summary.json under "learner", so that a setting that acts only now and then can be
+  // seen to have acted. Rebuilt with the learner's state when a run resumes (the episodes replay).
+  virtual std::vector<std::pair<std::string, std::uint64_t>> counters() const { return {}; }
 };
 
 }  // namespace lsps::learner

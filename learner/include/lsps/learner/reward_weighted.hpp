@@ -116,6 +116,10 @@ class RewardWeightedLearner : public Learner {
   std::uint64_t guard_restores() const { return guard_restores_; }
   // Updates whose exploration elite_miss_shrink narrowed (a batch that missed the elite).
   std::uint64_t elite_misses() const { return elite_misses_; }
+  // guard_restores and elite_misses, for the run summary.
+  std::vector<std::pair<std::string, std::uint64_t>> counters() const override {
+    return {{"guard_restores", guard_restores_}, {"elite_misses", elite_misses_}};
+  }
   // The best rollout seen (elitist_mean; a successful one first with elitist_prefers_success): its
   // return (−inf before the first update), its Θ and whether the task called it a success. It is
   // the mean once elite_return() >= elitist_min_return (or, with elitist_prefers_success, once it

@@ -62,6 +62,7 @@ struct RunSummary {
   double run_wall_s = 0.0;      // over all sessions
   RtReport rt;                  // this session
   learner::SessionCounters counters;
+  std::vector<std::pair<std::string, std::uint64_t>> learner_counters;  // Learner::counters()
   std::uint64_t replayed_episodes = 0;
   std::uint64_t dropped_tail_bytes = 0;
   std::uint64_t damaged_regions = 0;   // stretches of the log the reader skipped (resume)
