@@ -30,4 +30,10 @@ if(TARGET lsps_run_mpi)
     LSPS_MPIEXEC="${MPIEXEC_EXECUTABLE}" LSPS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     $<$<TARGET_EXISTS:lsps_sim_nao>:LSPS_TEST_HAVE_NAO=1>)
   add_dependencies(lsps_apps_mpi_tests lsps)
+  # The relay loops' Inbox against a sender frozen in the middle of a message (test_mpi.cpp runs it).
+  add_executable(lsps_mpi_inbox_stall mpi_inbox_stall.cpp)
+  target_include_directories(lsps_mpi_inbox_stall PRIVATE ${PROJECT_SOURCE_DIR}/run/mpi/src)
+  target_link_libraries(lsps_mpi_inbox_stall PRIVATE lsps::run MPI::MPI_CXX lsps_warnings)
+  target_compile_definitions(lsps_apps_mpi_tests PRIVATE LSPS_INBOX_STALL="$<TARGET_FILE:lsps_mpi_inbox_stall>")
+  add_dependencies(lsps_apps_mpi_tests lsps_mpi_inbox_stall)
 endif()

@@ -287,7 +287,12 @@ TEST(MpiRun, AHungWorkersEpisodesGoToTheOthersAndTheRunIsTheSame) {
   ASSERT_EQ(::kill(worker, SIGSTOP), 0);
   const int code = wait_exit(job, std::chrono::seconds(120));
   ::kill(worker, SIGKILL);  // if mpirun left it behind
-  ASSERT_NE(code, -1000) << "the job hung with a hung worker";
+  // If it hangs, say where: a summary.json that says finished means rank 0 was done and mpirun
+  // did not end the job; none means rank 0 itself waited.
+  ASSERT_NE(code, -1000) << "the job hung with a hung worker; summary.json: "
+                         << (fs::exists(run / "summary.json") ? read_whole_file(run / "summary.json") : "none")
+                         << "\nevents.log:\n" << (fs::exists(run / "events.log") ? read_whole_file(run / "events.log") : "none")
+                         << "\nmpirun said:\n" << text_of(s.dir / "hung.log");
   // The run went on with rank 2 and finished: the same run as in one process. (mpirun itself calls
   // the job's end abnormal: rank 0 leaves without MPI_Finalize, which would wait for rank 1.)
   const std::string said = text_of(s.dir / "hung.log");
@@ -314,3 +319,57 @@ TEST(MpiRun, ARunThatCannotStartEndsEveryRankWithTheError) {
   ASSERT_NE(bad_code, -1000) << "the job hung";
   EXPECT_EQ(bad_code, 2) << text_of(s.dir / "bad.log");
 }
+
+#ifdef LSPS_INBOX_STALL
+namespace {
+
+// mpirun -n 2 of the Inbox program (tests/apps/mpi_inbox_stall.cpp) with shared memory only and no
+// single-copy transfer, so that a large message moves as fragments the sender has to push (with
+// single copy, rank 0 could read the whole message out of a stopped sender's memory by itself).
+std::vector<std::string> inbox_job(const char* mode) {
+  return {LSPS_MPIEXEC, "-n", "2", "--oversubscribe", "--mca", "btl_vader_single_copy_mechanism", "none",
+          LSPS_INBOX_STALL, mode};
+}
+
+// Rank 1's pid, as it printed it, once it has (0 if it did not within `timeout`).
+pid_t rank1_pid(const fs::path& log, std::chrono::seconds timeout) {
+  const auto give_up = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < give_up) {
+    const std::string t = text_of(log);
+    const std::size_t at = t.find("rank 1 pid ");
+    if (at != std::string::npos && t.find('\n', at) != std::string::npos) return std::stoi(t.substr(at + 11));
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return 0;
+}
+
+}  // namespace
+
+TEST(MpiInbox, TakesInALargeMessageWholeWhenTheSenderGoesOn) {
+  Scratch s("inbox-deliver");
+  const fs::path log = s.dir / "deliver.log";
+  ASSERT_EQ(wait_exit(spawn(inbox_job("deliver"), log), std::chrono::seconds(120)), 0) << text_of(log);
+  EXPECT_NE(text_of(log).find("delivered 8388608"), std::string::npos) << text_of(log);
+}
+
+TEST(MpiInbox, GivesUpOnASenderFrozenInTheMiddleOfAMessageInsteadOfWaitingForEver) {
+  // The fault a blocking MPI_Recv hangs on: the match arrives, the rest never does. Rank 0 must
+  // report the stall once its bound (2 s) has passed; its own give-up (60 s) would say otherwise.
+  Scratch s("inbox-freeze");
+  const fs::path log = s.dir / "freeze.log";
+  const pid_t job = spawn(inbox_job("freeze"), log);
+  const pid_t sender = rank1_pid(log, std::chrono::seconds(60));
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(90);
+  while (text_of(log).find("stalled after") == std::string::npos &&
+         text_of(log).find("delivered") == std::string::npos &&
+         text_of(log).find("neither") == std::string::npos && std::chrono::steady_clock::now() < give_up)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  if (sender > 0) ::kill(sender, SIGKILL);  // stopped: mpirun's SIGTERM would wait for a SIGCONT
+  wait_exit(job, std::chrono::seconds(60));  // mpirun calls the job aborted: rank 0 left without MPI_Finalize
+  ASSERT_GT(sender, 0) << text_of(log);
+  const std::string said = text_of(log);
+  EXPECT_NE(said.find("stalled after"), std::string::npos) << said;
+  EXPECT_NE(said.find("(from 1, tag 3)"), std::string::npos) << said;
+  EXPECT_EQ(said.find("delivered"), std::string::npos) << said;
+}
+#endif
