@@ -37,6 +37,9 @@ struct NaoCanParts {
 };
 #endif
 
+// nao.hold_s in control periods (rt::ExecutorModel::hold_steps).
+int hold_steps(const Settings& s) { return static_cast<int>(std::lround(s.nao.hold_s * s.rt.control_rate_hz)); }
+
 sim::OneLegStandReward nao_reward(const Settings& s) {
   sim::OneLegStandReward r;
   if (s.nao.alpha > 0.0) r.alpha_per_m = s.nao.alpha;
@@ -57,6 +60,7 @@ Rig nao_rig_base(const Settings& s, const sim::NaoPlantConstants& k) {
   rig.model = base_executor_model(s);
   if (const rt::Status st = sim::set_one_leg_stand_actions(*rig.model, k); !rt::ok(st))
     throw std::runtime_error(std::string("NAO executor model: ") + rt::to_string(st));
+  rig.model->hold_steps = hold_steps(s);
   rig.shape = task_shape(s);
   rig.metric_names.assign(std::begin(sim::kOneLegStandMetricNames), std::end(sim::kOneLegStandMetricNames));
   rig.primary_metric = "right_foot_min_m";
@@ -95,6 +99,7 @@ Rig make_nao_sim_rig(const Settings& s) {
     ols.steps = task_steps(s);
     ols.features = s.policy.features;
     ols.feature_width = s.policy.feature_width;  // the run's features: the same episode as in training
+    ols.hold_steps = hold_steps(s);
     ols.reward = nao_reward(s);
     sim::OneLegStandRunner runner(ols, pc);
     sim::FilmstripOptions fo;

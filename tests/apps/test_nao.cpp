@@ -12,6 +12,7 @@
 #include "lsps/learner/store/rollout_log.hpp"
 #include "lsps/apps/train.hpp"
 #include "lsps/sim/nao_joints.hpp"
+#include "lsps/sim/one_leg_stand.hpp"
 
 namespace fs = std::filesystem;
 using namespace lsps::apps;
@@ -153,4 +154,58 @@ TEST(NaoStand, TheLowHeadSettingsReachTheReward) {
     EXPECT_NEAR(e.terminal_reward, expect, 1e-12 * std::max(expect, 1e-300)) << e.episode_id;
   }
   fs::remove_all(dir);
+}
+
+// nao.hold_s through lsps train and play: every episode runs its T actions and then holds the last
+// command for hold_s (20 periods) before the reward. The logged actions are the run without the
+// hold's, each reward is the offline runner's with the same hold (and not, for some, without it),
+// and play of the run's policy ends as the run's last evaluation did (play reads the hold from the
+// run's settings.toml).
+TEST(NaoStand, TheHoldSettingHoldsEveryEpisodeBeforeItsRewardThroughTrainAndPlay) {
+  const fs::path base = fs::temp_directory_path() / ("lsps_nao_hold_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  TrainOptions o;
+  o.settings = nao_settings(base / "none");
+  o.quiet = true;
+  const RunSummary none = train(o);
+  o.settings = nao_settings(base / "held");
+  o.settings.nao.hold_s = 0.2;
+  const RunSummary held = train(o);
+  ASSERT_TRUE(none.finished && held.finished);
+  EXPECT_EQ(held.rt.rt_heap_allocations, 0u);
+  ASSERT_EQ(none.rt.episodes_completed, 5u);
+  ASSERT_EQ(held.rt.episodes_completed, 5u);
+  const RolloutLogScan a = scan_rollout_log(base / "none" / "rollouts.lsrl");
+  const RolloutLogScan b = scan_rollout_log(base / "held" / "rollouts.lsrl");
+  ASSERT_EQ(a.episodes.size(), 5u);
+  ASSERT_EQ(b.episodes.size(), 5u);
+  // Before the update (the first evaluation and the 3 samples) the two runs send the same Θ: the
+  // same actions, recorded alike (T rows; the hold is not recorded).
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(a.episodes[i].theta, b.episodes[i].theta) << "episode " << i;
+    EXPECT_EQ(a.episodes[i].q_cmd_rad, b.episodes[i].q_cmd_rad) << "episode " << i;
+  }
+  // The offline runner (sim::OneLegStandRunner: its own executor and plant, no RT loop) with the same
+  // hold gives each logged reward.
+  lsps::sim::OneLegStandSettings ols;
+  ols.steps = 30;
+  ols.features = 4;
+  ols.hold_steps = 20;
+  lsps::sim::OneLegStandRunner runner(ols);
+  ols.hold_steps = 0;
+  lsps::sim::OneLegStandRunner at_once(ols);
+  int changed = 0;
+  for (const LoggedEpisode& e : b.episodes) {
+    EXPECT_NEAR(runner.run(e.theta).reward, e.terminal_reward, 1e-9 * e.terminal_reward) << e.episode_id;
+    changed += std::abs(at_once.run(e.theta).reward - e.terminal_reward) > 1e-6 * e.terminal_reward;
+  }
+  EXPECT_GT(changed, 0) << "the hold changed no reward: the test would pass without it";
+  PlayOptions po;
+  po.settings = load_settings_file(base / "held" / "settings.toml");
+  EXPECT_EQ(po.settings.nao.hold_s, 0.2);
+  po.policy = base / "held" / "policy.lsps";
+  const PlayReport r = play(po);
+  ASSERT_EQ(r.returns.size(), 1u);
+  EXPECT_EQ(r.returns[0], b.episodes.back().total_return());
+  fs::remove_all(base);
 }

@@ -283,3 +283,18 @@ TEST(Settings, TheIssue10LearnerSettingsAreCheckedAndReachTheLearner) {
     EXPECT_NE(error_of([&] { validate(s); }).find("learner.guard_fraction"), std::string::npos) << a;
   }
 }
+
+// nao.hold_s: off by default, negative, non-finite or absurd values refused, written and read back.
+TEST(Settings, TheHoldSettingIsChecked) {
+  Settings s;
+  EXPECT_EQ(s.nao.hold_s, 0.0);
+  validate(s);
+  for (const char* bad : {"nao.hold_s=-0.1", "nao.hold_s=nan", "nao.hold_s=inf", "nao.hold_s=4000"}) {
+    Settings b = s;
+    apply_override(b, bad);
+    EXPECT_NE(error_of([&] { validate(b); }).find("nao.hold_s must be in [0, 3600] s"), std::string::npos) << bad;
+  }
+  apply_override(s, "nao.hold_s=1.5");
+  validate(s);
+  EXPECT_EQ(parse_settings(to_toml(s), "settings.toml").nao.hold_s, 1.5);
+}

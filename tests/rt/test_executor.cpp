@@ -325,3 +325,70 @@ TEST(Executor, InvalidModelIsASetupErrorNotATickFailure) {
   rt::NoReward<Cap> none;
   EXPECT_EQ(exec.tick(q, true, none, cmd), TickStatus::kNotInitialised);
 }
+
+namespace {
+
+// Terminal reward = the measured position of joint 0 when it is taken: shows which tick took it.
+struct MeasuredAtTheEnd {
+  double step_reward(int t, const JV&, const JV&) noexcept { return static_cast<double>(t); }
+  double terminal_reward(const JV& q_meas) noexcept { return q_meas(0); }
+};
+
+}  // namespace
+
+TEST(Executor, AHoldAfterTheActionsKeepsTheLastCommandAndTakesTheTerminalRewardAtItsEnd) {
+  Fixture f(2, 3, 6, rt::ActionMode::kIncrement);
+  f.model.hold_steps = 4;
+  ASSERT_EQ(f.exec->init(f.model, *f.params, *f.rollouts, f.q_meas), Status::kOk);
+  ASSERT_TRUE(f.push(f.episode(3, 0.01)));
+  MeasuredAtTheEnd reward;
+  JV last;
+  ASSERT_EQ(f.exec->tick(f.q_meas, true, reward, f.q_cmd), TickStatus::kReturning);
+  for (int t = 0; t < 6; ++t) {
+    ASSERT_EQ(f.exec->tick(f.q_meas, true, reward, f.q_cmd), t == 0 ? TickStatus::kEpisodeStarted : TickStatus::kRunning);
+    last = f.q_cmd;
+  }
+  EXPECT_NEAR(last(0), 6 * 0.01, 1e-14);  // Σ_t Θ φ_t = 0.01 per tick: the rows of φ sum to 1
+  // The hold: 4 ticks that command the last posture, while the "plant" keeps moving (so the
+  // terminal reward shows the tick it was taken at).
+  for (int h = 0; h < 4; ++h) {
+    f.q_meas(0) = 1.0 + h;
+    ASSERT_EQ(f.exec->tick(f.q_meas, true, reward, f.q_cmd), TickStatus::kRunning) << "hold tick " << h;
+    EXPECT_EQ(f.q_cmd, last);
+    EXPECT_EQ(f.rollouts->try_peek(), nullptr) << "published before the hold ended";
+  }
+  f.q_meas(0) = 42.0;
+  ASSERT_EQ(f.exec->tick(f.q_meas, true, reward, f.q_cmd), TickStatus::kEpisodeDone);
+  const auto* r = f.rollouts->try_peek();
+  ASSERT_NE(r, nullptr);
+  EXPECT_TRUE(r->completed);
+  EXPECT_EQ(r->steps, 6);  // the T rows of the actions; the hold is not recorded
+  EXPECT_DOUBLE_EQ(r->terminal_reward, 42.0);
+  for (int t = 0; t < 6; ++t) EXPECT_DOUBLE_EQ(r->rewards(t), t);
+  EXPECT_EQ(f.exec->counters().ticks, 1u + 6u + 4u + 1u);
+}
+
+TEST(Executor, ABusFaultDuringTheHoldAbortsTheEpisode) {
+  Fixture f(2, 3, 6, rt::ActionMode::kIncrement);
+  f.model.hold_steps = 10;
+  ASSERT_EQ(f.exec->init(f.model, *f.params, *f.rollouts, f.q_meas), Status::kOk);
+  ASSERT_TRUE(f.push(f.episode(1, 0.01)));
+  f.tick();
+  for (int t = 0; t < 6 + 3; ++t) ASSERT_NE(f.tick(), TickStatus::kEpisodeDone);
+  EXPECT_EQ(f.tick(false), TickStatus::kFault);
+  const auto* r = f.rollouts->try_peek();
+  ASSERT_NE(r, nullptr);
+  EXPECT_TRUE(r->aborted);
+  EXPECT_FALSE(r->completed);
+  EXPECT_EQ(f.exec->counters().episodes_aborted, 1u);
+}
+
+TEST(Executor, ANegativeHoldIsASetupError) {
+  Fixture f(2, 3, 6, rt::ActionMode::kIncrement);
+  f.model.hold_steps = -1;
+  EXPECT_EQ(f.model.validate(), Status::kInvalidSetting);
+  f.model.hold_steps = rt::kMaxHoldSteps + 1;
+  EXPECT_EQ(f.model.validate(), Status::kInvalidSetting);
+  f.model.hold_steps = 0;
+  EXPECT_EQ(f.model.validate(), Status::kOk);
+}

@@ -90,6 +90,33 @@ TEST(OneLegStandRunner, MeanIncrementsIntegrateToTheTargetPosture) {
   EXPECT_NEAR(runner.plant().sensors().q_rad[kHeadYaw], 0.3, 0.02);
 }
 
+// A push into the ankles in the episode's last feature: at the episode's end the robot is still up
+// (it has only begun to tip), and a hold of the last command shows where that goes: the floor.
+// The hold runs in the executor (rt::ExecutorModel::hold_steps), on the same path as training.
+TEST(OneLegStandRunner, AHoldAfterTheActionsScoresAPostureThatIsFallingAsFallen) {
+  NaoTheta push = NaoTheta::Zero(kNaoJoints, 10);
+  push(kLAnklePitch, 9) = push(kRAnklePitch, 9) = 0.04;
+  push(kLHipPitch, 9) = push(kRHipPitch, 9) = -0.04;
+  OneLegStandSettings at_once;
+  at_once.features = 10;
+  at_once.feature_width = 0.2;
+  OneLegStandSettings held = at_once;
+  held.hold_steps = 100;  // 1 s
+  OneLegStandRunner a(at_once), b(held);
+  const OneLegStandResult end = a.run(push), after_hold = b.run(push);
+  EXPECT_FALSE(end.fallen);
+  EXPECT_GT(end.head_height_m, 0.9 * a.standinit_head_height_m());
+  EXPECT_TRUE(after_hold.fallen);
+  EXPECT_LT(after_hold.head_height_m, 0.5 * b.standinit_head_height_m());
+  EXPECT_LT(after_hold.reward, 1e-3 * end.reward);
+  // The actions and their record are the same: the hold only adds ticks holding the last command.
+  EXPECT_EQ(a.last_record().q_cmd_rad, b.last_record().q_cmd_rad);
+  // The zero policy holds StandInit through the hold, as it does without.
+  const OneLegStandResult still = b.run(NaoTheta::Zero(kNaoJoints, 10));
+  EXPECT_FALSE(still.fallen);
+  EXPECT_NEAR(still.head_height_m, b.standinit_head_height_m(), 0.003);
+}
+
 TEST(OneLegStandPool, TwoWorkersGiveTheSameResultsAsOneRunner) {
   OneLegStandSettings settings;
   settings.steps = 60;

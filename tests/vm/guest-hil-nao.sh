@@ -40,7 +40,7 @@ sleep 0.3
 
 start_ms=$(date +%s%3N)
 "$lsps" train --config "$config" --backend can --set can.interface=vcan0 \
-        --set nao.episode_s="$episode_s" --set nao.filmstrip= --rollouts "$rollouts" \
+        --set nao.episode_s="$episode_s" --set nao.hold_s=0.2 --set nao.filmstrip= --rollouts "$rollouts" \
         --iterations "$iterations" --out "$out/run" -q > "$out/train.log" 2>&1
 rc=$?
 train_ms=$(( $(date +%s%3N) - start_ms ))

@@ -79,7 +79,8 @@ std::vector<int> key_indices(const FilmstripOptions& o, int steps, double period
   return keys;
 }
 
-FilmstripResult render(OneLegStandRunner& runner, const FilmstripOptions& o,
+// `steps`: the plant periods the episode runs (a Θ episode: its actions and then its hold).
+FilmstripResult render(OneLegStandRunner& runner, const FilmstripOptions& o, int steps,
                        const std::function<OneLegStandResult()>& run_episode) {
   FilmstripResult result;
   if (o.output_png.empty() || (o.times_s.empty() && o.frames < 1)) {
@@ -96,7 +97,6 @@ FilmstripResult render(OneLegStandRunner& runner, const FilmstripOptions& o,
       return result;
     }
   }
-  const int steps = runner.settings().steps;
   const double period_s = runner.plant().config().control_period_s;
   const std::vector<int> wanted = key_indices(o, steps, period_s);
 
@@ -144,13 +144,14 @@ FilmstripResult render(OneLegStandRunner& runner, const FilmstripOptions& o,
 
 FilmstripResult write_filmstrip(OneLegStandRunner& runner, const NaoTheta& theta,
                                 const FilmstripOptions& options) {
-  return render(runner, options, [&] { return runner.run(theta); });
+  return render(runner, options, runner.settings().steps + runner.settings().hold_steps,
+                [&] { return runner.run(theta); });
 }
 
 FilmstripResult write_reference_filmstrip(OneLegStandRunner& runner,
                                           const FilmstripOptions& options) {
   const int steps = runner.settings().steps;
-  return render(runner, options, [&] {
+  return render(runner, options, steps, [&] {
     return runner.run_targets(steps, [&](int t) { return reference_one_leg_targets(t, steps); });
   });
 }

@@ -105,6 +105,8 @@ OneLegStandRunner::OneLegStandRunner(const OneLegStandSettings& settings,
     throw std::invalid_argument("OneLegStand: bad feature settings (features, steps, width)");
   if (!rt::ok(set_one_leg_stand_actions(episode_->model, k)))
     throw std::invalid_argument("OneLegStand: the plant's limits do not hold StandInit");
+  episode_->model.hold_steps = settings.hold_steps;
+  if (!rt::ok(episode_->model.validate())) throw std::invalid_argument("OneLegStand: bad hold_steps");
 }
 
 OneLegStandRunner::~OneLegStandRunner() = default;

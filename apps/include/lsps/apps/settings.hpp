@@ -96,6 +96,10 @@ struct ArmSettings {
 
 struct NaoSettings {
   double episode_s = 2.0;  // T = episode_s · control rate
+  // After the T actions, the last command is held this long before the reward is taken
+  // (rt::ExecutorModel::hold_steps; 0: at once): a stand that only passes through the posture
+  // at the episode's end, falling, scores as fallen.
+  double hold_s = 0.0;
   double alpha = 0.0;      // reward weights (<= 0: the task's documented default)
   double beta = 0.0;
   double gamma = 0.0;

@@ -9,7 +9,8 @@
 //   running   — step t < T: a_t is row t of the episode's planned actions (Θ φ_t, computed on the
 //               learner's side: EpisodeParams::plan_actions), target = a_t or q_{t-1} + a_t, non-finite targets rejected
 //               (hold that joint), rate-limited by the velocity limit, clamped to position limits;
-//               the reward of step t-1 is taken from this tick's measurement. At t = T: the terminal
+//               the reward of step t-1 is taken from this tick's measurement. At t = T (after
+//               ExecutorModel::hold_steps more ticks holding the last command, if any): the terminal
 //               reward, publish the rollout, go to returning. The episode's parameter slot is
 //               held (not copied) while it runs and released when its rollout is published.
 //   returning — back to the start posture per ResetMode, then holding.
@@ -201,9 +202,15 @@ class Executor {
   template <class Task>
   TickStatus run_step(const JointVector& q_meas_rad, Task& task) noexcept {
     RolloutRecord<Cap>& r = *record_;
-    if (step_ > 0) store_reward(r.rewards(step_ - 1), task.step_reward(step_ - 1, last_cmd_, q_meas_rad));
     const int steps = model_->features.steps();
-    if (step_ == steps) {
+    if (step_ > 0 && step_ <= steps) store_reward(r.rewards(step_ - 1), task.step_reward(step_ - 1, last_cmd_, q_meas_rad));
+    if (step_ >= steps) {
+      // The hold after the actions (ExecutorModel::hold_steps): the last command stays, and the
+      // terminal reward comes from the measurement at its end.
+      if (step_ < steps + model_->hold_steps) {
+        ++step_;
+        return TickStatus::kRunning;
+      }
       store_reward(r.terminal_reward, task.terminal_reward(q_meas_rad));
       r.steps = steps;
       r.completed = true;

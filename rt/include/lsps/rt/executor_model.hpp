@@ -23,6 +23,9 @@ enum class ResetMode : std::uint8_t {
   kHoldLast,     // stay where the episode ended
 };
 
+// A bound on ExecutorModel::hold_steps that keeps the step count far from overflow (an hour at 1 kHz).
+inline constexpr int kMaxHoldSteps = 3'600'000;
+
 template <class Cap>
 struct ExecutorModel {
   using Scalar = typename Cap::Scalar;
@@ -37,6 +40,11 @@ struct ExecutorModel {
   JointVector velocity_max_rad_s;  // +inf: no rate limit on that joint
   JointVector start_posture_rad;
   FeatureTable<Cap> features;
+  // Ticks after the episode's T actions that hold its last command before the terminal reward is
+  // taken (0: at once). Why: a skill that has to stay (a one-leg stand) is scored where it ends up,
+  // not on the way through; a posture the robot is falling out of at tick T is caught by the hold.
+  // Nothing of the hold is recorded (the rollout keeps its T rows), so no capacity is involved.
+  int hold_steps = 0;
 
   // Sizes the joint vectors (limits ±π, no rate limit, start at zero) and builds the feature table.
   Status init(const PolicySize& s, const FeatureSettings& feature_settings, double period) noexcept {
@@ -65,6 +73,7 @@ struct ExecutorModel {
       return Status::kInvalidSize;
     if (!(period_s > Scalar(0)) || !std::isfinite(static_cast<double>(period_s)))
       return Status::kInvalidSetting;
+    if (hold_steps < 0 || hold_steps > kMaxHoldSteps) return Status::kInvalidSetting;
     for (int j = 0; j < d; ++j) {
       if (!std::isfinite(static_cast<double>(position_min_rad(j))) ||
           !std::isfinite(static_cast<double>(position_max_rad(j))) ||

@@ -65,6 +65,7 @@ struct OneLegStandSettings {
   int steps = 200;     // T: 2 s at 100 Hz
   int features = 10;   // P time-dependent normalised Gaussians over the episode
   double feature_width = 0.0;  // their width in phase units; <= 0: the centre spacing (rt::FeatureSettings)
+  int hold_steps = 0;  // ticks holding the last command after the actions, before the reward (rt::ExecutorModel)
   OneLegStandReward reward;
   double fallen_head_fraction = 0.5;  // "fallen": head below this fraction of StandInit height
 };
