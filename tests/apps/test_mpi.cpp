@@ -360,10 +360,13 @@ TEST(MpiInbox, GivesUpOnASenderFrozenInTheMiddleOfAMessageInsteadOfWaitingForEve
   const pid_t job = spawn(inbox_job("freeze"), log);
   const pid_t sender = rank1_pid(log, std::chrono::seconds(60));
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(90);
-  while (text_of(log).find("stalled after") == std::string::npos &&
-         text_of(log).find("delivered") == std::string::npos &&
-         text_of(log).find("neither") == std::string::npos && std::chrono::steady_clock::now() < give_up)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  // Until rank 0 has said how it ended (each of its lines starts with one of these words).
+  const auto ended = [&] {
+    const std::string t = text_of(log);
+    return t.find("stalled after") != std::string::npos || t.find("delivered") != std::string::npos ||
+           t.find("neither") != std::string::npos;
+  };
+  while (!ended() && std::chrono::steady_clock::now() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   if (sender > 0) ::kill(sender, SIGKILL);  // stopped: mpirun's SIGTERM would wait for a SIGCONT
   wait_exit(job, std::chrono::seconds(60));  // mpirun calls the job aborted: rank 0 left without MPI_Finalize
   ASSERT_GT(sender, 0) << text_of(log);
