@@ -37,9 +37,6 @@ struct NaoCanParts {
 };
 #endif
 
-// nao.hold_s in control periods (rt::ExecutorModel::hold_steps).
-int hold_steps(const Settings& s) { return static_cast<int>(std::lround(s.nao.hold_s * s.rt.control_rate_hz)); }
-
 sim::OneLegStandReward nao_reward(const Settings& s) {
   sim::OneLegStandReward r;
   if (s.nao.alpha > 0.0) r.alpha_per_m = s.nao.alpha;

@@ -12,6 +12,8 @@ int task_steps(const Settings& s) {
   return static_cast<int>(std::lround(s.nao.episode_s * s.rt.control_rate_hz));
 }
 
+int hold_steps(const Settings& s) { return static_cast<int>(std::lround(s.nao.hold_s * s.rt.control_rate_hz)); }
+
 int policy_latent(const Settings& s) { return s.run.algorithm.rfind("peppcer", 0) == 0 ? s.policy.latent : 0; }
 
 std::unique_ptr<run::ExecutorModel> base_executor_model(const Settings& s) {

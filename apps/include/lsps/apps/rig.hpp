@@ -27,6 +27,8 @@ learner::TaskShape task_shape(const Settings& s);
 std::unique_ptr<run::ExecutorModel> base_executor_model(const Settings& s);
 int task_joints(const Settings& s);
 int task_steps(const Settings& s);
+// nao.hold_s in control periods (rt::ExecutorModel::hold_steps), converted as task_steps converts nao.episode_s.
+int hold_steps(const Settings& s);
 int policy_latent(const Settings& s);  // N for PePPcEr, 0 for the others
 
 Rig make_arm_rig(const Settings& s);      // arm-ik on sim (kinematic arm) or can
