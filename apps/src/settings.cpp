@@ -54,6 +54,8 @@ std::vector<Field> fields(Settings& s) {
       {"learner", "elitist_mean", &s.learner.elitist_mean, "the mean is the best rollout's theta seen so far (W and variances from the EM; deterministic plants)"},
       {"learner", "elitist_min_return", &s.learner.elitist_min_return, "elitist mean: only once the best rollout returns at least this (-inf: from the first update)"},
       {"learner", "elitist_prefers_success", &s.learner.elitist_prefers_success, "elitist mean: a rollout the task's success metric calls a success outranks every other, and is the mean whatever its return"},
+      {"learner", "elite_variance_floor", &s.learner.elite_variance_floor,
+       "elitist mean in force: the variance floor once the mean is the (successful) elite (0 = variance_floor)"},
       {"learner", "elite_miss_shrink", &s.learner.elite_miss_shrink, "elitist mean in force: a batch with no rollout within guard_fraction of the elite's return keeps the previous exploration x this (1 = off)"},
       {"learner", "mirrored_sampling", &s.learner.mirrored_sampling, "antithetic sampling: every second rollout of a policy is the mirror M - (W Z^T + E) of the one before"},
       {"learner", "exploration_rate", &s.learner.exploration_rate, "learning rate of each joint's exploration variance, in (0, 1]: v = v_old^(1-rate) v_EM^rate (1 = the paper's EM)"},
@@ -301,6 +303,12 @@ void validate(const Settings& s) {
           "setting learner.elite_miss_shrink must be in (0, 1]");
   require(s.learner.elite_miss_shrink == 1.0 || (s.learner.elitist_mean && s.learner.guard_fraction > 0.0),
           "setting learner.elite_miss_shrink < 1 needs learner.elitist_mean = true and learner.guard_fraction > 0");
+  require(s.learner.elite_variance_floor == 0.0 ||
+              (s.learner.elite_variance_floor > 0.0 && std::isfinite(s.learner.elite_variance_floor) &&
+               s.learner.elite_variance_floor <= s.learner.variance_ceiling),
+          "setting learner.elite_variance_floor must be 0 or in (0, learner.variance_ceiling]");
+  require(s.learner.elite_variance_floor == 0.0 || s.learner.elitist_mean,
+          "setting learner.elite_variance_floor > 0 needs learner.elitist_mean = true");
   require_reward_weighted(s.learner.mirrored_sampling, "learner.mirrored_sampling");
   require(s.learner.exploration_rate > 0.0 && s.learner.exploration_rate <= 1.0,
           "setting learner.exploration_rate must be in (0, 1]");

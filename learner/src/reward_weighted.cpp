@@ -14,6 +14,7 @@ RewardWeightedLearner::RewardWeightedLearner(Eigen::MatrixXd features, LatentPol
     : features_(std::move(features)),
       policy_(std::move(initial)),
       options_(options),
+      variance_floor_in_force_(options.variance_floor),
       memory_(options.weighting.importance_best_k) {
   if (Result r = validate(policy_); !r) throw std::invalid_argument(r.error);
   if (Result r = validate(options_.weighting); !r) throw std::invalid_argument(r.error);
@@ -31,6 +32,12 @@ RewardWeightedLearner::RewardWeightedLearner(Eigen::MatrixXd features, LatentPol
     throw std::invalid_argument("elitist_min_return must be a number below +inf (-inf: from the first update)");
   if (!(options_.exploration_rate > 0.0 && options_.exploration_rate <= 1.0))
     throw std::invalid_argument("exploration_rate must be in (0, 1]");
+  if (!(options_.elite_variance_floor == 0.0 ||
+        (options_.elite_variance_floor > 0.0 && std::isfinite(options_.elite_variance_floor) &&
+         options_.elite_variance_floor <= options_.variance_ceiling)))
+    throw std::invalid_argument("elite_variance_floor must be 0 or in (0, variance_ceiling]");
+  if (options_.elite_variance_floor > 0.0 && !options_.elitist_mean)
+    throw std::invalid_argument("elite_variance_floor > 0 needs elitist_mean");
   if (!(options_.elite_miss_shrink > 0.0 && options_.elite_miss_shrink <= 1.0))
     throw std::invalid_argument("elite_miss_shrink must be in (0, 1]");
   if (options_.elite_miss_shrink < 1.0 && !(options_.elitist_mean && options_.guard_fraction > 0.0))
@@ -62,7 +69,7 @@ void damp_exploration(const Eigen::VectorXd& old_total_variance, double rate, Ei
 }
 
 void RewardWeightedLearner::limit_variance(Eigen::VectorXd& v) const {
-  apply_variance_limits(v, options_.variance_floor, options_.variance_ceiling);
+  apply_variance_limits(v, variance_floor_in_force_, options_.variance_ceiling);
 }
 
 void RewardWeightedLearner::refresh_rt_policy() {
@@ -174,20 +181,18 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
     prepared.rejected_rollouts = rejected;
     return prepared;
   }
-  LatentPolicy next;
   // A rejected policy (guard): this update starts from the best evaluated one instead.
   const LatentPolicy& from = restore_pending_ ? best_policy_ : policy_;
-  Result stepped = step(data, from, next);
-  data.action_views.clear();  // they point into `batch` and the memory: not kept past the steps
   // Elitist mean: the best rollout so far (this batch's usable ones against the record; the first
   // of equal returns; with elitist_prefers_success a success first), kept aside until the update
-  // is known to succeed.
+  // is known to succeed. Chosen before the EM step, whose variance limits depend on it.
   double elite_return = elite_return_;
   bool elite_success = elite_success_;
   const Eigen::MatrixXd* elite_theta = &elite_theta_;
   bool mean_is_elite = false;  // the mean below is the elite (a successful one with elitist_prefers_success)
+  bool elite_is_mean = false;  // the mean below is the elite's Θ
   bool missed = false;         // elite_miss_shrink narrowed this update's exploration
-  if (stepped && options_.elitist_mean) {
+  if (options_.elitist_mean) {
     const bool rank_success = options_.elitist_prefers_success;
     for (const Rollout* r : valid) {
       const bool success = rank_success && r->task_success;
@@ -198,10 +203,16 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
       }
     }
     if (elite_theta->size() != 0 && (elite_success || elite_return >= options_.elitist_min_return)) {
-      next.mean = *elite_theta;
+      elite_is_mean = true;
       mean_is_elite = elite_success || !rank_success;
     }
   }
+  variance_floor_in_force_ =
+      mean_is_elite && options_.elite_variance_floor > 0.0 ? options_.elite_variance_floor : options_.variance_floor;
+  LatentPolicy next;
+  Result stepped = step(data, from, next);
+  data.action_views.clear();  // they point into `batch` and the memory: not kept past the steps
+  if (stepped && elite_is_mean) next.mean = *elite_theta;
   if (stepped) {
     // A miss about the elite replaces the EM's exploration outright, so it is not damped first.
     missed = mean_is_elite && options_.elite_miss_shrink < 1.0 && batch_missed_elite(valid, elite_return);

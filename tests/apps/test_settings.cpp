@@ -228,6 +228,28 @@ TEST(Settings, TheLowHeadSettingsAreChecked) {
   }
 }
 
+// learner.elite_variance_floor: off (0) by default, refused when negative, non-finite, above the
+// ceiling or without the elitist mean; written, read back and handed to the learner.
+TEST(Settings, TheEliteVarianceFloorSettingIsCheckedAndReachesTheLearner) {
+  Settings s;
+  EXPECT_EQ(s.learner.elite_variance_floor, 0.0);
+  EXPECT_EQ(reward_weighted_options_of(s).elite_variance_floor, 0.0);
+  s.learner.elitist_mean = true;
+  s.learner.variance_ceiling = 1e-3;
+  for (const char* bad : {"learner.elite_variance_floor=-1e-7", "learner.elite_variance_floor=nan",
+                          "learner.elite_variance_floor=1e-2"}) {
+    Settings b = s;
+    apply_override(b, bad);
+    EXPECT_NE(error_of([&] { validate(b); }).find("learner.elite_variance_floor must be 0 or in"), std::string::npos) << bad;
+  }
+  apply_override(s, "learner.elite_variance_floor=1e-7");
+  validate(s);
+  EXPECT_EQ(reward_weighted_options_of(s).elite_variance_floor, 1e-7);
+  EXPECT_EQ(parse_settings(to_toml(s), "settings.toml").learner.elite_variance_floor, 1e-7);
+  s.learner.elitist_mean = false;
+  EXPECT_NE(error_of([&] { validate(s); }).find("needs learner.elitist_mean"), std::string::npos);
+}
+
 TEST(Settings, TheIssue10LearnerSettingsAreCheckedAndReachTheLearner) {
   Settings s;
   s.learner.residual_mean = "middle";

@@ -661,6 +661,57 @@ TEST(Learners, EliteMissShrinkIsCheckedAtConstruction) {
   EXPECT_THROW(Peppcer(t.phi, t.start, o), std::invalid_argument);
 }
 
+// elite_variance_floor: before the first success the variances are floored at variance_floor, from
+// the update after it at elite_variance_floor instead; each update's W and variances are checked
+// against the paper EM (no elitism) stepped from the same policy with the same batch and that
+// update's floor. The floor is set above the EM's estimates, so the test sees the floor act: the
+// variances sit at variance_floor before the success and go below it after.
+TEST(Learners, EliteVarianceFloorTakesOverOnceTheMeanIsASuccessfulElite) {
+  ElitistToy t;
+  const Eigen::MatrixXd& phi = t.phi;
+  const double floor = 0.5, elite_floor = 1e-6;  // the toy's EM estimates lie between the two
+  PeppcerOptions o = t.elitist_options;
+  o.common.elitist_prefers_success = true;
+  o.common.variance_floor = floor;
+  o.common.elite_variance_floor = elite_floor;
+  Peppcer l(phi, t.start, o);
+  rt::Rng rng(29);
+  bool went_below_floor = false;
+  for (int update = 0; update < 5; ++update) {
+    RolloutBatch batch = batch_of(l, t.toy, rng, 10);
+    if (update == 2) batch[3].task_success = true;  // the first success
+    const LatentPolicy before = l.policy();
+    PeppcerOptions paper_options = t.o;
+    paper_options.common.variance_floor = update >= 2 ? elite_floor : floor;
+    Peppcer paper(phi, before, paper_options);
+    ASSERT_TRUE(paper.update(batch).ok);
+    ASSERT_TRUE(l.update(batch).ok);
+    EXPECT_EQ(l.policy().variance, paper.policy().variance) << "update " << update;
+    EXPECT_EQ(l.policy().projection, paper.policy().projection) << "update " << update;
+    EXPECT_EQ(l.elite_is_success(), update >= 2) << "update " << update;
+    if (update < 2) {
+      EXPECT_EQ(l.policy().variance.minCoeff(), floor) << "update " << update;
+    } else {
+      went_below_floor = went_below_floor || l.policy().variance.minCoeff() < floor;
+    }
+  }
+  EXPECT_TRUE(went_below_floor) << "the EM's estimates must lie under variance_floor for the test to mean anything";
+}
+
+TEST(Learners, EliteVarianceFloorIsCheckedAtConstruction) {
+  ElitistToy t;
+  PeppcerOptions o = t.elitist_options;
+  o.common.variance_ceiling = 1.0;
+  for (double bad : {-1e-6, std::nan(""), 2.0, std::numeric_limits<double>::infinity()}) {
+    o.common.elite_variance_floor = bad;
+    EXPECT_THROW(Peppcer(t.phi, t.start, o), std::invalid_argument) << bad;
+  }
+  o.common.elite_variance_floor = 1e-9;
+  EXPECT_NO_THROW(Peppcer(t.phi, t.start, o));
+  o.common.elitist_mean = false;
+  EXPECT_THROW(Peppcer(t.phi, t.start, o), std::invalid_argument);
+}
+
 // mirrored_sampling: proposals come in pairs whose Z and E are exact negatives (Θ₁ + Θ₂ = 2M to
 // rounding), the first of each pair is what the unmirrored learner draws with the same generator
 // state, an odd batch's unpaired draw is not mirrored after the update (the pair would straddle two

@@ -61,6 +61,9 @@ struct LearnerSettings {
   // RewardWeightedOptions::elite_miss_shrink (1 = off): with elitist_mean, an update whose batch has
   // no rollout within guard_fraction of the elite's return keeps the previous exploration × this.
   double elite_miss_shrink = 1.0;
+  // RewardWeightedOptions::elite_variance_floor (0 = off: variance_floor throughout): with
+  // elitist_mean, the variance floor once the mean is the (successful) elite.
+  double elite_variance_floor = 0.0;
   bool mirrored_sampling = false;  // RewardWeightedOptions::mirrored_sampling: proposals in pairs M ± noise
   // Conventions that change results (learner/README.md). residual_mean: the mean the W/σ² steps'
   // residuals a − Mφ use — "updated" (M_new of eq. 19: the ECM order, monotone) or "sampling"

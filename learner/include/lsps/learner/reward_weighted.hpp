@@ -83,6 +83,16 @@ struct RewardWeightedOptions {
   // EM kept its exploration, estimated from the best-ranked of those falls and of older rollouts
   // far from the elite: one run of 100 (seed 403) stayed at that posture, 5.5 cm up, for 20 updates.
   double elite_miss_shrink = 1.0;
+  // With elitist_mean, once the mean is the elite (with elitist_prefers_success: a successful
+  // elite), every update's variances are floored at this instead of variance_floor (0, the
+  // default: variance_floor throughout; else in (0, variance_ceiling]). Why: the floor is what
+  // keeps a search going before anything has been found (on the one-leg stand σ falls to it within
+  // five updates, and runs with a lower one stalled before lifting the foot), but about a
+  // successful elite it is what keeps the samples wide: with the stand's 1 s hold, 14 of 80 runs
+  // sat 5–7.5 cm up for tens of updates with every σ at the floor and nearly every sample about
+  // the elite falling, elite_miss_shrink narrowing only W. A lower floor here lets the search
+  // narrow about what it has found.
+  double elite_variance_floor = 0.0;
   // Mirrored (antithetic) sampling (off = the paper's independent draws): every second proposal of
   // a policy is the mirror of the one before it, Z → −Z and E → −E (rt::mirror_episode), so a batch
   // is pairs Θ = M ± (W Zᵀ + E). Each sample is still a draw of eq. 9's Gaussian, so the EM's
@@ -136,6 +146,8 @@ class RewardWeightedLearner : public Learner {
   // The algorithm's M-steps from the prepared data (validated by prepare_weighted_actions, so the
   // steps may take it as DataCheck::kTrusted); writes the candidate policy (unclamped).
   virtual Result step(const WeightedActions& data, const LatentPolicy& current, LatentPolicy& next) = 0;
+  // Clamps into [the floor in force, variance_ceiling]: variance_floor, or elite_variance_floor
+  // during an update whose mean is the elite (the steps clamp between their EM sweeps with it).
   void limit_variance(Eigen::VectorXd& v) const;
 
  private:
@@ -144,6 +156,7 @@ class RewardWeightedLearner : public Learner {
   Eigen::MatrixXd features_;
   LatentPolicy policy_;
   RewardWeightedOptions options_;
+  double variance_floor_in_force_;  // options_.variance_floor, or elite_variance_floor (limit_variance)
   EliteMemory memory_;
   rt::PolicyParams<Cap> rt_policy_;
   std::uint64_t version_ = 0;
