@@ -190,7 +190,7 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
   bool elite_success = elite_success_;
   const Eigen::MatrixXd* elite_theta = &elite_theta_;
   bool mean_is_elite = false;  // the mean below is the elite (a successful one with elitist_prefers_success)
-  bool elite_is_mean = false;  // the mean below is the elite's Θ
+  bool use_elite_mean = false;  // the mean below is set to the elite's Θ
   bool missed = false;         // elite_miss_shrink narrowed this update's exploration
   if (options_.elitist_mean) {
     const bool rank_success = options_.elitist_prefers_success;
@@ -203,7 +203,7 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
       }
     }
     if (elite_theta->size() != 0 && (elite_success || elite_return >= options_.elitist_min_return)) {
-      elite_is_mean = true;
+      use_elite_mean = true;
       mean_is_elite = elite_success || !rank_success;
     }
   }
@@ -212,7 +212,7 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
   LatentPolicy next;
   Result stepped = step(data, from, next);
   data.action_views.clear();  // they point into `batch` and the memory: not kept past the steps
-  if (stepped && elite_is_mean) next.mean = *elite_theta;
+  if (stepped && use_elite_mean) next.mean = *elite_theta;
   if (stepped) {
     // A miss about the elite replaces the EM's exploration outright, so it is not damped first.
     missed = mean_is_elite && options_.elite_miss_shrink < 1.0 && batch_missed_elite(valid, elite_return);
