@@ -662,7 +662,7 @@ TEST(Learners, EliteMissShrinkIsCheckedAtConstruction) {
 }
 
 // elite_variance_floor: before the first success the variances are floored at variance_floor, from
-// the update after it at elite_variance_floor instead; each update's W and variances are checked
+// the update whose batch holds it on at elite_variance_floor instead; each update's W and variances are checked
 // against the paper EM (no elitism) stepped from the same policy with the same batch and that
 // update's floor. The floor is set above the EM's estimates, so the test sees the floor act: the
 // variances sit at variance_floor before the success and go below it after.

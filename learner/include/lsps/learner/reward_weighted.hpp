@@ -89,9 +89,9 @@ struct RewardWeightedOptions {
   // keeps a search going before anything has been found (on the one-leg stand σ falls to it within
   // five updates, and runs with a lower one stalled before lifting the foot), but about a
   // successful elite it is what keeps the samples wide: with the stand's 1 s hold, 14 of 80 runs
-  // sat 5–7.5 cm up for tens of updates with every σ at the floor and nearly every sample about
-  // the elite falling, elite_miss_shrink narrowing only W. A lower floor here lets the search
-  // narrow about what it has found.
+  // ended 5.1–7.5 cm up, and in those read (seed 612: 15 updates at 5.9 cm) every σ sat at the
+  // floor while nearly every sample about the elite fell, elite_miss_shrink narrowing only W. A
+  // lower floor here lets the search narrow about what it has found.
   double elite_variance_floor = 0.0;
   // Mirrored (antithetic) sampling (off = the paper's independent draws): every second proposal of
   // a policy is the mirror of the one before it, Z → −Z and E → −E (rt::mirror_episode), so a batch
