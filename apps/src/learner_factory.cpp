@@ -28,6 +28,7 @@ learner::RewardWeightedOptions common_options(const Settings& s) {
   o.elitist_min_return = s.learner.elitist_min_return;
   o.elitist_prefers_success = s.learner.elitist_prefers_success;
   o.elite_miss_shrink = s.learner.elite_miss_shrink;
+  o.elite_hit_share = s.learner.elite_hit_share;
   o.elite_variance_floor = s.learner.elite_variance_floor;
   o.mirrored_sampling = s.learner.mirrored_sampling;
   // Two spellings each ("updated" / "sampling" as issue10-ard names them): one option.

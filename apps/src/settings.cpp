@@ -57,6 +57,8 @@ std::vector<Field> fields(Settings& s) {
       {"learner", "elite_variance_floor", &s.learner.elite_variance_floor,
        "elitist mean in force: the variance floor once the mean is the (successful) elite (0 = variance_floor)"},
       {"learner", "elite_miss_shrink", &s.learner.elite_miss_shrink, "elitist mean in force: a batch with no rollout within guard_fraction of the elite's return keeps the previous exploration x this (1 = off)"},
+      {"learner", "elite_hit_share", &s.learner.elite_hit_share,
+       "elitist mean in force, with elite_miss_shrink: a batch with fewer than max(1, share x N) rollouts within guard_fraction of the elite's return is a miss (0 = one is enough)"},
       {"learner", "mirrored_sampling", &s.learner.mirrored_sampling, "antithetic sampling: every second rollout of a policy is the mirror M - (W Z^T + E) of the one before"},
       {"learner", "exploration_rate", &s.learner.exploration_rate, "learning rate of each joint's exploration variance, in (0, 1]: v = v_old^(1-rate) v_EM^rate (1 = the paper's EM)"},
       {"learner", "mean_ridge", &s.learner.mean_ridge, "eq. 19 ridge / (tr/P) (0 = only if ill-conditioned)"},
@@ -303,6 +305,10 @@ void validate(const Settings& s) {
           "setting learner.elite_miss_shrink must be in (0, 1]");
   require(s.learner.elite_miss_shrink == 1.0 || (s.learner.elitist_mean && s.learner.guard_fraction > 0.0),
           "setting learner.elite_miss_shrink < 1 needs learner.elitist_mean = true and learner.guard_fraction > 0");
+  require(s.learner.elite_hit_share >= 0.0 && s.learner.elite_hit_share <= 1.0,
+          "setting learner.elite_hit_share must be in [0, 1]");
+  require(s.learner.elite_hit_share == 0.0 || s.learner.elite_miss_shrink < 1.0,
+          "setting learner.elite_hit_share > 0 needs learner.elite_miss_shrink < 1");
   require(s.learner.elite_variance_floor == 0.0 ||
               (s.learner.elite_variance_floor > 0.0 && std::isfinite(s.learner.elite_variance_floor) &&
                s.learner.elite_variance_floor <= s.learner.variance_ceiling),

@@ -1,5 +1,6 @@
 #include "lsps/learner/reward_weighted.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -42,6 +43,10 @@ RewardWeightedLearner::RewardWeightedLearner(Eigen::MatrixXd features, LatentPol
     throw std::invalid_argument("elite_miss_shrink must be in (0, 1]");
   if (options_.elite_miss_shrink < 1.0 && !(options_.elitist_mean && options_.guard_fraction > 0.0))
     throw std::invalid_argument("elite_miss_shrink < 1 needs elitist_mean and guard_fraction > 0");
+  if (!(options_.elite_hit_share >= 0.0 && options_.elite_hit_share <= 1.0))
+    throw std::invalid_argument("elite_hit_share must be in [0, 1]");
+  if (options_.elite_hit_share > 0.0 && options_.elite_miss_shrink == 1.0)
+    throw std::invalid_argument("elite_hit_share > 0 needs elite_miss_shrink < 1");
   const rt::PolicySize size{policy_.joints(), policy_.features(), policy_.latent()};
   if (const rt::Status st = rt::check_size<Cap>(size); !rt::ok(st))
     throw std::invalid_argument(std::string("policy size: ") + rt::to_string(st));
@@ -250,9 +255,12 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
 bool RewardWeightedLearner::batch_missed_elite(const std::vector<const Rollout*>& batch_rollouts,
                                                double elite_return) const {
   const double bar = options_.guard_fraction * elite_return;
+  // At least one hit, however small the share: a share of 0 is "any rollout near the elite".
+  const double needed = std::max(1.0, std::ceil(options_.elite_hit_share * static_cast<double>(batch_rollouts.size())));
+  double hits = 0.0;
   for (const Rollout* r : batch_rollouts)
-    if (r->total_return() >= bar) return false;
-  return true;
+    if (r->total_return() >= bar) hits += 1.0;
+  return hits < needed;
 }
 
 void RewardWeightedLearner::restore_best() {

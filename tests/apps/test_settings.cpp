@@ -209,6 +209,29 @@ TEST(Settings, TheEliteMissShrinkSettingIsCheckedAndReachesTheLearner) {
   EXPECT_EQ(parse_settings(to_toml(s), "settings.toml").learner.elite_miss_shrink, 0.5);
 }
 
+// learner.elite_hit_share: 0 (one rollout near the elite is enough) by default, refused outside
+// [0, 1] and without elite_miss_shrink (it says what a miss is), and what it is reaches the learner
+// and round-trips.
+TEST(Settings, TheEliteHitShareSettingIsCheckedAndReachesTheLearner) {
+  Settings s;
+  EXPECT_EQ(reward_weighted_options_of(s).elite_hit_share, 0.0);
+  apply_override(s, "learner.elitist_mean=true");
+  apply_override(s, "learner.guard_fraction=0.5");
+  for (const char* bad : {"learner.elite_hit_share=-0.1", "learner.elite_hit_share=1.5", "learner.elite_hit_share=nan"}) {
+    Settings b = s;
+    apply_override(b, bad);
+    apply_override(b, "learner.elite_miss_shrink=0.5");
+    EXPECT_NE(error_of([&] { validate(b); }).find("learner.elite_hit_share must be in [0, 1]"), std::string::npos) << bad;
+  }
+  apply_override(s, "learner.elite_hit_share=0.25");
+  EXPECT_NE(error_of([&] { validate(s); }).find("learner.elite_hit_share > 0 needs learner.elite_miss_shrink < 1"),
+            std::string::npos);
+  apply_override(s, "learner.elite_miss_shrink=0.5");
+  validate(s);
+  EXPECT_EQ(reward_weighted_options_of(s).elite_hit_share, 0.25);
+  EXPECT_EQ(parse_settings(to_toml(s), "settings.toml").learner.elite_hit_share, 0.25);
+}
+
 // The one-leg-stand reward's bar: off by default, alpha_low refused without a bar, negative or
 // non-finite values refused, both written and read back.
 TEST(Settings, TheLowHeadSettingsAreChecked) {

@@ -644,6 +644,78 @@ TEST(Learners, EliteMissShrinkNarrowsTheExplorationOnlyWhenABatchMissesASuccessf
   }
 }
 
+// elite_hit_share: about a successful elite, a batch counts as a miss when fewer than
+// max(1, ⌈share × N⌉) of its rollouts return guard_fraction × the elite's return or more. Two
+// learners see the same batches, one with the share (0.3 of 10: 3 hits needed) and one without (one
+// hit is enough). A batch with 2 hits narrows the first one's exploration by the factor (checked
+// against the policy before the update) and leaves the second's the paper EM's; a batch with 3
+// hits gives both the paper EM's exploration, bit for bit.
+TEST(Learners, EliteHitShareCountsABatchWithTooFewRolloutsNearTheEliteAsAMiss) {
+  ElitistToy t;
+  const Eigen::MatrixXd& phi = t.phi;
+  PeppcerOptions single = t.elitist_options;
+  single.common.elitist_prefers_success = true;
+  single.common.guard_fraction = 0.5;
+  single.common.elite_miss_shrink = 0.25;
+  PeppcerOptions sharing = single;
+  sharing.common.elite_hit_share = 0.3;
+  Peppcer one_hit(phi, t.start, single), share_of_hits(phi, t.start, sharing);
+  rt::Rng rng(29);
+  const auto set_return = [](Rollout& r, double total) {
+    r.rewards.setConstant(total / static_cast<double>(r.rewards.size()));
+    r.terminal_reward = 0.0;
+  };
+  // Update 0 holds the first success (return 1) and 3 rollouts near it; update 1 has 2 near it,
+  // update 2 has 3. The others return a tenth of it, so the elite stays rollout 4 of update 0.
+  const int near_elite[] = {3, 2, 3};
+  for (int update = 0; update < 3; ++update) {
+    RolloutBatch batch = batch_of(one_hit, t.toy, rng, 10);
+    for (std::size_t i = 0; i < batch.size(); ++i) set_return(batch[i], 0.1 * (1.0 + 0.01 * static_cast<double>(i)));
+    for (int i = 0; i < near_elite[update]; ++i) set_return(batch[static_cast<std::size_t>(i)], 0.6);
+    if (update == 0) {
+      batch[4].task_success = true;
+      set_return(batch[4], 1.0);
+    }
+    const LatentPolicy before_one = one_hit.policy(), before_share = share_of_hits.policy();
+    Peppcer paper_one(phi, before_one, t.o), paper_share(phi, before_share, t.o);
+    ASSERT_TRUE(paper_one.update(batch).ok);
+    ASSERT_TRUE(paper_share.update(batch).ok);
+    ASSERT_TRUE(one_hit.update(batch).ok);
+    ASSERT_TRUE(share_of_hits.update(batch).ok);
+    EXPECT_EQ(one_hit.policy().projection, paper_one.policy().projection) << "update " << update;
+    EXPECT_EQ(one_hit.policy().variance, paper_one.policy().variance) << "update " << update;
+    if (update == 1) {
+      EXPECT_EQ(share_of_hits.policy().variance, (before_share.variance * 0.25).eval());
+      EXPECT_EQ(share_of_hits.policy().projection, (before_share.projection * 0.5).eval());
+      EXPECT_NE(share_of_hits.policy().variance, paper_share.policy().variance)
+          << "the EM's estimate must differ for the test to mean anything";
+    } else {
+      EXPECT_EQ(share_of_hits.policy().projection, paper_share.policy().projection) << "update " << update;
+      EXPECT_EQ(share_of_hits.policy().variance, paper_share.policy().variance) << "update " << update;
+    }
+    EXPECT_TRUE(share_of_hits.elite_is_success());
+    EXPECT_EQ(share_of_hits.elite_return(), 1.0);
+    EXPECT_EQ(share_of_hits.policy().mean, share_of_hits.elite_theta());
+    EXPECT_EQ(one_hit.elite_misses(), 0u) << "update " << update;
+    EXPECT_EQ(share_of_hits.elite_misses(), update >= 1 ? 1u : 0u) << "update " << update;
+  }
+}
+
+TEST(Learners, EliteHitShareIsCheckedAtConstruction) {
+  ElitistToy t;
+  PeppcerOptions o = t.elitist_options;
+  o.common.guard_fraction = 0.5;
+  o.common.elite_miss_shrink = 0.5;
+  for (double bad : {-0.1, 1.1, std::nan("")}) {
+    o.common.elite_hit_share = bad;
+    EXPECT_THROW(Peppcer(t.phi, t.start, o), std::invalid_argument) << bad;
+  }
+  o.common.elite_hit_share = 1.0;
+  EXPECT_NO_THROW(Peppcer(t.phi, t.start, o));
+  o.common.elite_miss_shrink = 1.0;  // the share says what a miss is; without the shrink it would do nothing
+  EXPECT_THROW(Peppcer(t.phi, t.start, o), std::invalid_argument);
+}
+
 TEST(Learners, EliteMissShrinkIsCheckedAtConstruction) {
   ElitistToy t;
   PeppcerOptions o = t.elitist_options;

@@ -61,6 +61,9 @@ struct LearnerSettings {
   // RewardWeightedOptions::elite_miss_shrink (1 = off): with elitist_mean, an update whose batch has
   // no rollout within guard_fraction of the elite's return keeps the previous exploration × this.
   double elite_miss_shrink = 1.0;
+  // RewardWeightedOptions::elite_hit_share (0 = one rollout near the elite is enough): with
+  // elite_miss_shrink, a batch with fewer than max(1, ⌈share × N⌉) rollouts near the elite is a miss.
+  double elite_hit_share = 0.0;
   // RewardWeightedOptions::elite_variance_floor (0 = off: variance_floor throughout): with
   // elitist_mean, the variance floor once the mean is the (successful) elite.
   double elite_variance_floor = 0.0;

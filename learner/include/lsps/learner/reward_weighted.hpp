@@ -83,6 +83,15 @@ struct RewardWeightedOptions {
   // EM kept its exploration, estimated from the best-ranked of those falls and of older rollouts
   // far from the elite: one run of 100 (seed 403) stayed at that posture, 5.5 cm up, for 20 updates.
   double elite_miss_shrink = 1.0;
+  // With elite_miss_shrink < 1: the share of a batch's usable rollouts that must return at least
+  // guard_fraction × the elite's return for the update not to count as a miss. 0 (the default):
+  // one such rollout is enough; else in [0, 1], and a miss is fewer than max(1, ⌈share × N⌉) of
+  // them. Why: on the one-leg stand a successful elite leans to the edge of the left sole, and
+  // samples 1 mrad wide about it fall: 83 % of the post-success samples of three low-ending runs
+  // fell, while 1 sample in 20 still kept the batch from counting as a miss, so the EM's exploration
+  // (W about 1 mrad per parameter) stayed, and those runs climbed 0–1 cm in 20 updates. Perturbed
+  // 1e-4 per parameter, the same final policy falls 11 times in 20; 1e-5, never.
+  double elite_hit_share = 0.0;
   // With elitist_mean, once the mean is the elite (with elitist_prefers_success: a successful
   // elite), every update's variances are floored at this instead of variance_floor (0, the
   // default: variance_floor throughout; else in (0, variance_ceiling]). Why: the floor is what
