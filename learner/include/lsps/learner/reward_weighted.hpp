@@ -88,9 +88,13 @@ struct RewardWeightedOptions {
   // one such rollout is enough; else in [0, 1], and a miss is fewer than max(1, ⌈share × N⌉) of
   // them. Why: on the one-leg stand a successful elite leans to the edge of the left sole, and
   // samples 1 mrad wide about it fall: 83 % of the post-success samples of three low-ending runs
-  // fell, while 1 sample in 20 still kept the batch from counting as a miss, so the EM's exploration
-  // (W about 1 mrad per parameter) stayed, and those runs climbed 0–1 cm in 20 updates. Perturbed
-  // 1e-4 per parameter, the same final policy falls 11 times in 20; 1e-5, never.
+  // ended with the head under 0.9 of standing, while 1 sample in 20 near the elite kept the batch
+  // from counting as a miss, so the EM's exploration (W about 1 mrad per parameter) stayed, and
+  // those runs climbed about 1 cm in 20 updates. Perturbed
+  // 1e-4 per parameter, seed 101's final policy is a success 11 times in 20; 1e-5, 20 times. Not in the
+  // nao-stand preset: share 0.25 gave 55 of 60 runs meeting issue 10's bar (51 without) on the
+  // seeds it was picked on and 37 of 40 (38) on others, and more final policies fell in a 5 s hold
+  // (docs/results/nao_seeds.md, stop 33).
   double elite_hit_share = 0.0;
   // With elitist_mean, once the mean is the elite (with elitist_prefers_success: a successful
   // elite), every update's variances are floored at this instead of variance_floor (0, the
