@@ -413,7 +413,22 @@ struct ElitistToy {
     p.common.elitist_mean = true;
     return p;
   }();
+  // The elitist options with elite_miss_shrink = f about a successful elite, its bar half the
+  // elite's return.
+  PeppcerOptions miss_shrink_options(double f) const {
+    PeppcerOptions p = elitist_options;
+    p.common.elitist_prefers_success = true;
+    p.common.guard_fraction = 0.5;
+    p.common.elite_miss_shrink = f;
+    return p;
+  }
 };
+
+// Gives a rollout the total return `total`, spread evenly over its steps.
+void set_total_return(Rollout& r, double total) {
+  r.rewards.setConstant(total / static_cast<double>(r.rewards.size()));
+  r.terminal_reward = 0.0;
+}
 
 // The brute-force record the elitist learner must match: the highest return over every rollout
 // told so far, and its Θ (the first of equal returns).
@@ -592,16 +607,8 @@ TEST(Learners, ElitistPrefersSuccessTakesTheBestSuccessfulRolloutOnceThereIsOne)
 TEST(Learners, EliteMissShrinkNarrowsTheExplorationOnlyWhenABatchMissesASuccessfulElite) {
   ElitistToy t;
   const Eigen::MatrixXd& phi = t.phi;
-  PeppcerOptions shrinking = t.elitist_options;
-  shrinking.common.elitist_prefers_success = true;
-  shrinking.common.guard_fraction = 0.5;
-  shrinking.common.elite_miss_shrink = 0.25;
-  Peppcer l(phi, t.start, shrinking);
+  Peppcer l(phi, t.start, t.miss_shrink_options(0.25));
   rt::Rng rng(23);
-  const auto set_return = [](Rollout& r, double total) {
-    r.rewards.setConstant(total / static_cast<double>(r.rewards.size()));
-    r.terminal_reward = 0.0;
-  };
   double elite = -std::numeric_limits<double>::infinity();
   for (int update = 0; update < 5; ++update) {
     RolloutBatch batch = batch_of(l, t.toy, rng, 10);
@@ -611,12 +618,12 @@ TEST(Learners, EliteMissShrinkNarrowsTheExplorationOnlyWhenABatchMissesASuccessf
     // not a success).
     const double record = update == 1 ? l.elite_return() : success_return;
     if (update == 1 || update == 3) {
-      for (std::size_t i = 0; i < batch.size(); ++i) set_return(batch[i], 0.1 * record * (1.0 + 0.01 * static_cast<double>(i)));
-      set_return(batch[7], 0.49 * record);  // just under the bar
+      for (std::size_t i = 0; i < batch.size(); ++i) set_total_return(batch[i], 0.1 * record * (1.0 + 0.01 * static_cast<double>(i)));
+      set_total_return(batch[7], 0.49 * record);  // just under the bar
     }
     if (update == 4) {  // one rollout just over the bar, the rest far under it
-      for (std::size_t i = 0; i < batch.size(); ++i) set_return(batch[i], 0.1 * elite * (1.0 + 0.01 * static_cast<double>(i)));
-      set_return(batch[7], 0.51 * elite);
+      for (std::size_t i = 0; i < batch.size(); ++i) set_total_return(batch[i], 0.1 * elite * (1.0 + 0.01 * static_cast<double>(i)));
+      set_total_return(batch[7], 0.51 * elite);
     }
     if (update >= 2) elite = success_return;
     const LatentPolicy before = l.policy();
@@ -653,28 +660,20 @@ TEST(Learners, EliteMissShrinkNarrowsTheExplorationOnlyWhenABatchMissesASuccessf
 TEST(Learners, EliteHitShareCountsABatchWithTooFewRolloutsNearTheEliteAsAMiss) {
   ElitistToy t;
   const Eigen::MatrixXd& phi = t.phi;
-  PeppcerOptions single = t.elitist_options;
-  single.common.elitist_prefers_success = true;
-  single.common.guard_fraction = 0.5;
-  single.common.elite_miss_shrink = 0.25;
-  PeppcerOptions sharing = single;
+  PeppcerOptions sharing = t.miss_shrink_options(0.25);
   sharing.common.elite_hit_share = 0.3;
-  Peppcer one_hit(phi, t.start, single), share_of_hits(phi, t.start, sharing);
+  Peppcer one_hit(phi, t.start, t.miss_shrink_options(0.25)), share_of_hits(phi, t.start, sharing);
   rt::Rng rng(29);
-  const auto set_return = [](Rollout& r, double total) {
-    r.rewards.setConstant(total / static_cast<double>(r.rewards.size()));
-    r.terminal_reward = 0.0;
-  };
   // Update 0 holds the first success (return 1) and 3 rollouts near it; update 1 has 2 near it,
   // update 2 has 3. The others return a tenth of it, so the elite stays rollout 4 of update 0.
   const int near_elite[] = {3, 2, 3};
   for (int update = 0; update < 3; ++update) {
     RolloutBatch batch = batch_of(one_hit, t.toy, rng, 10);
-    for (std::size_t i = 0; i < batch.size(); ++i) set_return(batch[i], 0.1 * (1.0 + 0.01 * static_cast<double>(i)));
-    for (int i = 0; i < near_elite[update]; ++i) set_return(batch[static_cast<std::size_t>(i)], 0.6);
+    for (std::size_t i = 0; i < batch.size(); ++i) set_total_return(batch[i], 0.1 * (1.0 + 0.01 * static_cast<double>(i)));
+    for (int i = 0; i < near_elite[update]; ++i) set_total_return(batch[static_cast<std::size_t>(i)], 0.6);
     if (update == 0) {
       batch[4].task_success = true;
-      set_return(batch[4], 1.0);
+      set_total_return(batch[4], 1.0);
     }
     const LatentPolicy before_one = one_hit.policy(), before_share = share_of_hits.policy();
     Peppcer paper_one(phi, before_one, t.o), paper_share(phi, before_share, t.o);
