@@ -1,6 +1,7 @@
 #include "lsps/learner/reward_weighted.hpp"
 
 #include <algorithm>
+#include <cstddef>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -256,10 +257,10 @@ bool RewardWeightedLearner::batch_missed_elite(const std::vector<const Rollout*>
                                                double elite_return) const {
   const double bar = options_.guard_fraction * elite_return;
   // At least one hit, however small the share: a share of 0 is "any rollout near the elite".
-  const double needed = std::max(1.0, std::ceil(options_.elite_hit_share * static_cast<double>(batch_rollouts.size())));
-  double hits = 0.0;
-  for (const Rollout* r : batch_rollouts)
-    if (r->total_return() >= bar) hits += 1.0;
+  const auto needed = std::max<std::ptrdiff_t>(
+      1, static_cast<std::ptrdiff_t>(std::ceil(options_.elite_hit_share * static_cast<double>(batch_rollouts.size()))));
+  const auto hits = std::count_if(batch_rollouts.begin(), batch_rollouts.end(),
+                                  [bar](const Rollout* r) { return r->total_return() >= bar; });
   return hits < needed;
 }
 

@@ -193,7 +193,8 @@ class RewardWeightedLearner : public Learner {
   EliteMemory best_memory_;
   std::uint64_t guard_restores_ = 0;
   std::uint64_t elite_misses_ = 0;
-  // No usable rollout of this batch returned guard_fraction × elite_return or more.
+  // Fewer than max(1, ⌈elite_hit_share × N⌉) of the batch's N usable rollouts returned
+  // guard_fraction × elite_return or more.
   bool batch_missed_elite(const std::vector<const Rollout*>& batch_rollouts, double elite_return) const;
   WeightedActions workspace_;  // each update's prepared data, kept so that its storage is reused
   double elite_return_ = -std::numeric_limits<double>::infinity();  // elitist_mean's record
