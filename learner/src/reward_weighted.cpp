@@ -1,8 +1,8 @@
 #include "lsps/learner/reward_weighted.hpp"
 
 #include <algorithm>
-#include <cstddef>
 #include <cmath>
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 
