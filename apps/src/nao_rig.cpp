@@ -80,7 +80,8 @@ Rig make_nao_sim_rig(const Settings& s) {
   auto bus = std::make_shared<sim::PlantBus>(bc);  // the run's one Simbody NAO
   Rig rig = nao_rig_base(s, bus->constants());
   const sim::NaoPlantConstants& k = bus->constants();
-  rig.task = std::make_shared<sim::OneLegStandTask>(*bus, nao_reward(s), k.gains, k.standinit_head_m);
+  rig.task = std::make_shared<sim::OneLegStandTask>(*bus, nao_reward(s), k.gains, k.standinit_head_m,
+                                                      s.nao.hold_mean_share);
   const sim::PlantBus* probe = bus.get();
   rig.bus_counters = [probe]() -> std::vector<std::pair<std::string, std::uint64_t>> {
     return {{"plant_steps", probe->plant_steps()},
@@ -98,6 +99,7 @@ Rig make_nao_sim_rig(const Settings& s) {
     ols.feature_width = s.policy.feature_width;  // the run's features: the same episode as in training
     ols.hold_steps = hold_steps(s);
     ols.reward = nao_reward(s);
+    ols.hold_mean_share = s.nao.hold_mean_share;
     sim::OneLegStandRunner runner(ols, pc);
     sim::FilmstripOptions fo;
     fo.mode = mode == "visualizer" ? sim::FilmstripMode::kVisualizer : sim::FilmstripMode::kHeadless;
@@ -137,7 +139,8 @@ Rig make_nao_can_rig(const Settings& s) {
   auto bus = std::make_shared<NaoCanBus>(std::move(joints_bus), parts->sensors, sensor::kDefaultBaseId);
   parts->source = std::make_unique<CanSensorAccess>(*bus);
   Rig rig = nao_rig_base(s, k);
-  rig.task = std::make_shared<sim::OneLegStandTask>(*parts->source, nao_reward(s), k.gains, k.standinit_head_m);
+  rig.task = std::make_shared<sim::OneLegStandTask>(*parts->source, nao_reward(s), k.gains, k.standinit_head_m,
+                                                      s.nao.hold_mean_share);
   const NaoCanBus* probe = bus.get();
   rig.bus_counters = [probe] {
     auto c = can_bus_counters(probe->joint_bus());

@@ -80,6 +80,8 @@ std::vector<Field> fields(Settings& s) {
       {"arm", "steps", &s.arm.steps, "steps T of an episode"},
       {"nao", "episode_s", &s.nao.episode_s, "episode length"},
       {"nao", "hold_s", &s.nao.hold_s, "after the episode's actions, hold the last command this long before the reward is taken"},
+      {"nao", "hold_mean_share", &s.nao.hold_mean_share,
+       "share of the reward that is eq. 25's mean over the hold, in [0, 1] (0: eq. 25 at the hold's end alone)"},
       {"nao", "alpha", &s.nao.alpha, "reward weight of the head height (<= 0: task default)"},
       {"nao", "beta", &s.nao.beta, "reward weight of the right foot height (<= 0: task default)"},
       {"nao", "right_foot_max_m", &s.nao.right_foot_max_m, "reward clip of the right-foot clearance (<= 0: task default)"},
@@ -349,6 +351,8 @@ void validate(const Settings& s) {
   require(s.arm.steps >= 2 && s.arm.steps <= 512, "setting arm.steps must be in 2..512");
   require(s.nao.episode_s > 0.0 && std::isfinite(s.nao.episode_s), "setting nao.episode_s must be > 0");
   require(s.nao.hold_s >= 0.0 && s.nao.hold_s <= 3600.0, "setting nao.hold_s must be in [0, 3600] s");
+  require(s.nao.hold_mean_share >= 0.0 && s.nao.hold_mean_share <= 1.0, "setting nao.hold_mean_share must be in [0, 1]");
+  require(s.nao.hold_mean_share == 0.0 || s.nao.hold_s > 0.0, "setting nao.hold_mean_share > 0 needs nao.hold_s > 0");
   require(s.run.task != "nao-stand" || s.nao.episode_s * s.rt.control_rate_hz <= 512.0 + 1e-9,
           "settings nao.episode_s x rt.control_rate_hz must be at most 512 steps (the executor's capacity)");
   require(std::isfinite(s.nao.alpha) && std::isfinite(s.nao.beta) && std::isfinite(s.nao.gamma) &&

@@ -209,3 +209,44 @@ TEST(NaoStand, TheHoldSettingHoldsEveryEpisodeBeforeItsRewardThroughTrainAndPlay
   EXPECT_EQ(r.returns[0], b.episodes.back().total_return());
   fs::remove_all(base);
 }
+
+// nao.hold_mean_share through lsps train and play: with it at 1 each logged reward is the offline
+// runner's with the same hold and share (R's mean over the hold), some differ from R at the hold's
+// end alone (the share acts on the RT loop's task, not only offline), and play of the policy ends
+// as the run's last evaluation did (play reads the share from the run's settings.toml).
+TEST(NaoStand, TheHoldMeanShareReachesTheRunsTaskThroughTrainAndPlay) {
+  const fs::path base = fs::temp_directory_path() / ("lsps_nao_hold_mean_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  TrainOptions o;
+  o.settings = nao_settings(base);
+  o.settings.nao.hold_s = 0.2;
+  o.settings.nao.hold_mean_share = 1.0;
+  o.quiet = true;
+  const RunSummary run = train(o);
+  ASSERT_TRUE(run.finished);
+  EXPECT_EQ(run.rt.rt_heap_allocations, 0u);
+  const RolloutLogScan scan = scan_rollout_log(base / "rollouts.lsrl");
+  ASSERT_EQ(scan.episodes.size(), 5u);
+  lsps::sim::OneLegStandSettings ols;
+  ols.steps = 30;
+  ols.features = 4;
+  ols.hold_steps = 20;
+  ols.hold_mean_share = 1.0;
+  lsps::sim::OneLegStandRunner mean_over_hold(ols);
+  ols.hold_mean_share = 0.0;
+  lsps::sim::OneLegStandRunner at_hold_end(ols);
+  int changed = 0;
+  for (const LoggedEpisode& e : scan.episodes) {
+    EXPECT_NEAR(mean_over_hold.run(e.theta).reward, e.terminal_reward, 1e-9 * e.terminal_reward) << e.episode_id;
+    changed += std::abs(at_hold_end.run(e.theta).reward - e.terminal_reward) > 1e-6 * e.terminal_reward;
+  }
+  EXPECT_GT(changed, 0) << "the share changed no reward: the test would pass without it";
+  PlayOptions po;
+  po.settings = load_settings_file(base / "settings.toml");
+  EXPECT_EQ(po.settings.nao.hold_mean_share, 1.0);
+  po.policy = base / "policy.lsps";
+  const PlayReport r = play(po);
+  ASSERT_EQ(r.returns.size(), 1u);
+  EXPECT_EQ(r.returns[0], scan.episodes.back().total_return());
+  fs::remove_all(base);
+}

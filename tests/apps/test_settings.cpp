@@ -343,3 +343,22 @@ TEST(Settings, TheHoldSettingIsChecked) {
   validate(s);
   EXPECT_EQ(parse_settings(to_toml(s), "settings.toml").nao.hold_s, 1.5);
 }
+
+// nao.hold_mean_share: off by default, outside [0, 1] or non-finite refused, refused without a hold
+// (there would be nothing to average), written and read back.
+TEST(Settings, TheHoldMeanShareSettingIsChecked) {
+  Settings s;
+  EXPECT_EQ(s.nao.hold_mean_share, 0.0);
+  apply_override(s, "nao.hold_s=1");
+  for (const char* bad : {"nao.hold_mean_share=-0.1", "nao.hold_mean_share=1.5", "nao.hold_mean_share=nan"}) {
+    Settings b = s;
+    apply_override(b, bad);
+    EXPECT_NE(error_of([&] { validate(b); }).find("nao.hold_mean_share must be in [0, 1]"), std::string::npos) << bad;
+  }
+  Settings no_hold;
+  apply_override(no_hold, "nao.hold_mean_share=1");
+  EXPECT_NE(error_of([&] { validate(no_hold); }).find("nao.hold_mean_share > 0 needs nao.hold_s > 0"), std::string::npos);
+  apply_override(s, "nao.hold_mean_share=0.5");
+  validate(s);
+  EXPECT_EQ(parse_settings(to_toml(s), "settings.toml").nao.hold_mean_share, 0.5);
+}

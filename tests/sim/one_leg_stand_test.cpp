@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
+#include <vector>
 
 #include "lsps/rt/rng.hpp"
 #include "lsps/sim/one_leg_stand.hpp"
@@ -115,6 +117,54 @@ TEST(OneLegStandRunner, AHoldAfterTheActionsScoresAPostureThatIsFallingAsFallen)
   const OneLegStandResult still = b.run(NaoTheta::Zero(kNaoJoints, 10));
   EXPECT_FALSE(still.fallen);
   EXPECT_NEAR(still.head_height_m, b.standinit_head_height_m(), 0.003);
+}
+
+// OneLegStandSettings::hold_mean_share κ: the reward is (1 − κ)·R at the hold's end + κ·R's mean
+// over the ticks from the last action's to the hold's end. Recomputed here from the plant's sensors
+// tick by tick (the runner's observer sees them after each tick's plant period; the next tick's
+// task reads those), for the push above, which falls during the hold, and the zero policy, which
+// stands through it.
+TEST(OneLegStandRunner, TheHoldMeanShareAveragesTheRewardOverTheHold) {
+  NaoTheta push = NaoTheta::Zero(kNaoJoints, 10);
+  push(kLAnklePitch, 9) = push(kRAnklePitch, 9) = 0.04;
+  push(kLHipPitch, 9) = push(kRHipPitch, 9) = -0.04;
+  OneLegStandSettings held;
+  held.features = 10;
+  held.feature_width = 0.2;
+  held.hold_steps = 100;
+  double push_at_end = 0.0, push_mean = 0.0;
+  for (const double share : {0.0, 0.5, 1.0}) {
+    OneLegStandSettings s = held;
+    s.hold_mean_share = share;
+    OneLegStandRunner runner(s);
+    std::vector<double> window;  // R after the last action's tick and after each tick of the hold
+    runner.set_observer([&](int t, const NaoPlant& p) {
+      if (t >= s.steps - 1) window.push_back(s.reward(p.sensors()));
+    });
+    for (const NaoTheta& theta : {push, NaoTheta(NaoTheta::Zero(kNaoJoints, 10))}) {
+      window.clear();
+      const OneLegStandResult r = runner.run(theta);
+      ASSERT_EQ(window.size(), static_cast<std::size_t>(s.hold_steps + 1));
+      double sum = 0.0;
+      for (const double w : window) sum += w;
+      const double mean = sum / static_cast<double>(window.size());
+      const double expect = (1.0 - share) * window.back() + share * mean;
+      EXPECT_NEAR(r.reward, expect, 1e-12 * expect) << "share " << share;
+      if (!theta.isZero() && share == 1.0) {
+        push_at_end = window.back();
+        push_mean = mean;
+      }
+    }
+  }
+  // The push tips late in the hold: the mean keeps the share of the reward it held, far above the
+  // fallen end's (so the test would fail if the share were ignored).
+  EXPECT_GT(push_mean, 100.0 * push_at_end);
+  EXPECT_THROW(OneLegStandRunner([&] {
+                 OneLegStandSettings bad = held;
+                 bad.hold_mean_share = 1.5;
+                 return bad;
+               }()),
+               std::invalid_argument);
 }
 
 TEST(OneLegStandPool, TwoWorkersGiveTheSameResultsAsOneRunner) {

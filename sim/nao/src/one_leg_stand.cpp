@@ -77,7 +77,7 @@ static_assert(std::is_same_v<NaoCap, hal::RunCapacity>, "the runner runs the exe
 
 struct OneLegStandRunner::Episode {
   Episode(const NaoPlant& plant, const OneLegStandSettings& settings, const NaoPlantConstants& k)
-      : source(plant), task(source, settings.reward, k.gains, k.standinit_head_m), step(task, exec, metrics) {}
+      : source(plant), task(source, settings.reward, k.gains, k.standinit_head_m, settings.hold_mean_share), step(task, exec, metrics) {}
 
   NaoExecutorModel model;
   hal::RunExecutor::ParamsChannel params;

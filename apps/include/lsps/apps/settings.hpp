@@ -106,6 +106,9 @@ struct NaoSettings {
   // (rt::ExecutorModel::hold_steps; 0: at once): a stand that only passes through the posture
   // at the episode's end, falling, scores as fallen.
   double hold_s = 0.0;
+  // The share κ of the reward that is eq. 25's mean over the hold (from the last action's tick to
+  // the hold's end); the rest is eq. 25 at the hold's end (sim::OneLegStandTask). 0: the end alone.
+  double hold_mean_share = 0.0;
   double alpha = 0.0;      // reward weights (<= 0: the task's documented default)
   double beta = 0.0;
   double gamma = 0.0;

@@ -66,6 +66,7 @@ struct OneLegStandSettings {
   int features = 10;   // P time-dependent normalised Gaussians over the episode
   double feature_width = 0.0;  // their width in phase units; <= 0: the centre spacing (rt::FeatureSettings)
   int hold_steps = 0;  // ticks holding the last command after the actions, before the reward (rt::ExecutorModel)
+  double hold_mean_share = 0.0;  // κ: the reward's share that is R's mean over the hold (sim::OneLegStandTask)
   OneLegStandReward reward;
   double fallen_head_fraction = 0.5;  // "fallen": head below this fraction of StandInit height
 };

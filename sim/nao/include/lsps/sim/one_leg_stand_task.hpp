@@ -28,10 +28,21 @@ inline constexpr const char* kOneLegStandMetricNames[kOneLegStandMetrics] = {
 class OneLegStandTask final : public hal::ControlTask {
  public:
   // `source` must outlive the task; `standinit_head_m`: the settled StandInit head height (the
-  // head_fraction metric's denominator).
+  // head_fraction metric's denominator); `hold_mean_share` κ in [0, 1] (else std::invalid_argument):
+  // the terminal reward is (1 − κ)·R(the last tick) + κ·(the mean of R over the ticks from the
+  // last action's to the last), R = `reward` of that tick's sensors. With a hold after the actions
+  // (rt::ExecutorModel::hold_steps) that mean is eq. 25 averaged over the hold: a posture the
+  // robot tips out of late in the hold keeps the share of the reward it held, where R at the
+  // hold's end alone scores it as a fall from the start. κ = 0: R at the last tick alone.
   OneLegStandTask(NaoSensorSource& source, const OneLegStandReward& reward, const NaoGains& gains,
-                  double standinit_head_m);
-  void observe(const hal::JointState&) noexcept override { source_.refresh(); }
+                  double standinit_head_m, double hold_mean_share = 0.0);
+  void observe(const hal::JointState&) noexcept override {
+    source_.refresh();
+    if (hold_mean_share_ > 0.0) {
+      window_sum_ += reward_(source_.sensors());
+      ++window_ticks_;
+    }
+  }
   double step_reward(int t, const hal::JointVector&, const hal::JointVector&) noexcept override;
   double terminal_reward(const hal::JointVector&) noexcept override;
   // head_height_m, right/left foot clearance, lowest right-sole corner, the episode's lowest head,
@@ -45,8 +56,13 @@ class OneLegStandTask final : public hal::ControlTask {
   OneLegStandReward reward_;
   NaoGains gains_;
   double standinit_head_m_;
+  double hold_mean_share_;
   double min_head_m_ = 0.0;
   NaoSensors last_{};
+  // R summed over the ticks since the last step_reward (the executor asks for none during the
+  // hold), that tick's included: after the actions, the window the terminal reward averages.
+  double window_sum_ = 0.0;
+  int window_ticks_ = 0;
 };
 
 }  // namespace lsps::sim
