@@ -38,6 +38,39 @@ Settings nao_settings(const fs::path& out) {
   return s;
 }
 
+// The offline runner (sim::OneLegStandRunner: its own executor and plant, no RT loop) of the tiny
+// runs above (T = 30, 4 features), holding `hold_steps` ticks with the reward's hold share.
+lsps::sim::OneLegStandRunner tiny_runner(int hold_steps, double hold_mean_share) {
+  lsps::sim::OneLegStandSettings ols;
+  ols.steps = 30;
+  ols.features = 4;
+  ols.hold_steps = hold_steps;
+  ols.hold_mean_share = hold_mean_share;
+  return lsps::sim::OneLegStandRunner(ols);
+}
+
+// Each logged reward is `same`'s for its episode's Θ; returns how many differ from `other`'s (the
+// setting under test changed them).
+int expect_rewards_of(const RolloutLogScan& scan, lsps::sim::OneLegStandRunner& same,
+                      lsps::sim::OneLegStandRunner& other) {
+  int changed = 0;
+  for (const LoggedEpisode& e : scan.episodes) {
+    EXPECT_NEAR(same.run(e.theta).reward, e.terminal_reward, 1e-9 * e.terminal_reward) << e.episode_id;
+    changed += std::abs(other.run(e.theta).reward - e.terminal_reward) > 1e-6 * e.terminal_reward;
+  }
+  return changed;
+}
+
+// lsps play of a run folder's policy, with its settings.toml, ends as the run's last episode did.
+void expect_play_repeats_the_last_episode(const fs::path& run, const RolloutLogScan& scan) {
+  PlayOptions po;
+  po.settings = load_settings_file(run / "settings.toml");
+  po.policy = run / "policy.lsps";
+  const PlayReport r = play(po);
+  ASSERT_EQ(r.returns.size(), 1u);
+  EXPECT_EQ(r.returns[0], scan.episodes.back().total_return());
+}
+
 }  // namespace
 
 TEST(NaoStand, TrainsThroughTheRtLoopOnTheSimulatedPlantWithoutRtAllocations) {
@@ -185,28 +218,11 @@ TEST(NaoStand, TheHoldSettingHoldsEveryEpisodeBeforeItsRewardThroughTrainAndPlay
     EXPECT_EQ(a.episodes[i].theta, b.episodes[i].theta) << "episode " << i;
     EXPECT_EQ(a.episodes[i].q_cmd_rad, b.episodes[i].q_cmd_rad) << "episode " << i;
   }
-  // The offline runner (sim::OneLegStandRunner: its own executor and plant, no RT loop) with the same
-  // hold gives each logged reward.
-  lsps::sim::OneLegStandSettings ols;
-  ols.steps = 30;
-  ols.features = 4;
-  ols.hold_steps = 20;
-  lsps::sim::OneLegStandRunner runner(ols);
-  ols.hold_steps = 0;
-  lsps::sim::OneLegStandRunner at_once(ols);
-  int changed = 0;
-  for (const LoggedEpisode& e : b.episodes) {
-    EXPECT_NEAR(runner.run(e.theta).reward, e.terminal_reward, 1e-9 * e.terminal_reward) << e.episode_id;
-    changed += std::abs(at_once.run(e.theta).reward - e.terminal_reward) > 1e-6 * e.terminal_reward;
-  }
-  EXPECT_GT(changed, 0) << "the hold changed no reward: the test would pass without it";
-  PlayOptions po;
-  po.settings = load_settings_file(base / "held" / "settings.toml");
-  EXPECT_EQ(po.settings.nao.hold_s, 0.2);
-  po.policy = base / "held" / "policy.lsps";
-  const PlayReport r = play(po);
-  ASSERT_EQ(r.returns.size(), 1u);
-  EXPECT_EQ(r.returns[0], b.episodes.back().total_return());
+  // The offline runner with the same hold gives each logged reward.
+  lsps::sim::OneLegStandRunner runner = tiny_runner(20, 0.0), at_once = tiny_runner(0, 0.0);
+  EXPECT_GT(expect_rewards_of(b, runner, at_once), 0) << "the hold changed no reward: the test would pass without it";
+  EXPECT_EQ(load_settings_file(base / "held" / "settings.toml").nao.hold_s, 0.2);
+  expect_play_repeats_the_last_episode(base / "held", b);
   fs::remove_all(base);
 }
 
@@ -227,26 +243,10 @@ TEST(NaoStand, TheHoldMeanShareReachesTheRunsTaskThroughTrainAndPlay) {
   EXPECT_EQ(run.rt.rt_heap_allocations, 0u);
   const RolloutLogScan scan = scan_rollout_log(base / "rollouts.lsrl");
   ASSERT_EQ(scan.episodes.size(), 5u);
-  lsps::sim::OneLegStandSettings ols;
-  ols.steps = 30;
-  ols.features = 4;
-  ols.hold_steps = 20;
-  ols.hold_mean_share = 1.0;
-  lsps::sim::OneLegStandRunner mean_over_hold(ols);
-  ols.hold_mean_share = 0.0;
-  lsps::sim::OneLegStandRunner at_hold_end(ols);
-  int changed = 0;
-  for (const LoggedEpisode& e : scan.episodes) {
-    EXPECT_NEAR(mean_over_hold.run(e.theta).reward, e.terminal_reward, 1e-9 * e.terminal_reward) << e.episode_id;
-    changed += std::abs(at_hold_end.run(e.theta).reward - e.terminal_reward) > 1e-6 * e.terminal_reward;
-  }
-  EXPECT_GT(changed, 0) << "the share changed no reward: the test would pass without it";
-  PlayOptions po;
-  po.settings = load_settings_file(base / "settings.toml");
-  EXPECT_EQ(po.settings.nao.hold_mean_share, 1.0);
-  po.policy = base / "policy.lsps";
-  const PlayReport r = play(po);
-  ASSERT_EQ(r.returns.size(), 1u);
-  EXPECT_EQ(r.returns[0], scan.episodes.back().total_return());
+  lsps::sim::OneLegStandRunner mean_over_hold = tiny_runner(20, 1.0), at_hold_end = tiny_runner(20, 0.0);
+  EXPECT_GT(expect_rewards_of(scan, mean_over_hold, at_hold_end), 0)
+      << "the share changed no reward: the test would pass without it";
+  EXPECT_EQ(load_settings_file(base / "settings.toml").nao.hold_mean_share, 1.0);
+  expect_play_repeats_the_last_episode(base, scan);
   fs::remove_all(base);
 }

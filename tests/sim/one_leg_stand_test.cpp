@@ -92,18 +92,31 @@ TEST(OneLegStandRunner, MeanIncrementsIntegrateToTheTargetPosture) {
   EXPECT_NEAR(runner.plant().sensors().q_rad[kHeadYaw], 0.3, 0.02);
 }
 
+// A push into the ankles in the last of 10 features: the robot is still up when the actions end
+// (it has only begun to tip) and on the floor after a 1 s hold.
+NaoTheta push_in_the_last_feature() {
+  NaoTheta push = NaoTheta::Zero(kNaoJoints, 10);
+  push(kLAnklePitch, 9) = push(kRAnklePitch, 9) = 0.04;
+  push(kLHipPitch, 9) = push(kRHipPitch, 9) = -0.04;
+  return push;
+}
+
+// The preset's features (10 Gaussians of width 0.2), the last command held `hold_steps` ticks.
+OneLegStandSettings preset_features(int hold_steps) {
+  OneLegStandSettings s;
+  s.features = 10;
+  s.feature_width = 0.2;
+  s.hold_steps = hold_steps;
+  return s;
+}
+
 // A push into the ankles in the episode's last feature: at the episode's end the robot is still up
 // (it has only begun to tip), and a hold of the last command shows where that goes: the floor.
 // The hold runs in the executor (rt::ExecutorModel::hold_steps), on the same path as training.
 TEST(OneLegStandRunner, AHoldAfterTheActionsScoresAPostureThatIsFallingAsFallen) {
-  NaoTheta push = NaoTheta::Zero(kNaoJoints, 10);
-  push(kLAnklePitch, 9) = push(kRAnklePitch, 9) = 0.04;
-  push(kLHipPitch, 9) = push(kRHipPitch, 9) = -0.04;
-  OneLegStandSettings at_once;
-  at_once.features = 10;
-  at_once.feature_width = 0.2;
-  OneLegStandSettings held = at_once;
-  held.hold_steps = 100;  // 1 s
+  const NaoTheta push = push_in_the_last_feature();
+  const OneLegStandSettings at_once = preset_features(0);
+  const OneLegStandSettings held = preset_features(100);  // 1 s
   OneLegStandRunner a(at_once), b(held);
   const OneLegStandResult end = a.run(push), after_hold = b.run(push);
   EXPECT_FALSE(end.fallen);
@@ -125,13 +138,8 @@ TEST(OneLegStandRunner, AHoldAfterTheActionsScoresAPostureThatIsFallingAsFallen)
 // task reads those), for the push above, which falls during the hold, and the zero policy, which
 // stands through it.
 TEST(OneLegStandRunner, TheHoldMeanShareAveragesTheRewardOverTheHold) {
-  NaoTheta push = NaoTheta::Zero(kNaoJoints, 10);
-  push(kLAnklePitch, 9) = push(kRAnklePitch, 9) = 0.04;
-  push(kLHipPitch, 9) = push(kRHipPitch, 9) = -0.04;
-  OneLegStandSettings held;
-  held.features = 10;
-  held.feature_width = 0.2;
-  held.hold_steps = 100;
+  const NaoTheta push = push_in_the_last_feature();
+  const OneLegStandSettings held = preset_features(100);
   double push_at_end = 0.0, push_mean = 0.0;
   for (const double share : {0.0, 0.5, 1.0}) {
     OneLegStandSettings s = held;
