@@ -1,5 +1,6 @@
 #include "lsps/apps/learner_factory.hpp"
 
+#include "lsps/apps/rig.hpp"
 #include "lsps/learner/cmaes_learner.hpp"
 #include "lsps/learner/peppcer.hpp"
 #include "lsps/learner/power.hpp"
@@ -63,8 +64,10 @@ std::unique_ptr<learner::Learner> make_learner(const Settings& s, const learner:
     o.ard.data_scale = s.learner.ard_data_scale;
     learner::LatentPolicy init =
         start ? *start
-              : learner::random_initial_policy(mean0, s.policy.latent, s.policy.initial_variance,
-                                               s.policy.w_scale, w_seed(s));
+              : learner::with_initial_synergies(
+                    learner::random_initial_policy(mean0, s.policy.latent, s.policy.initial_variance,
+                                                   s.policy.w_scale, w_seed(s)),
+                    initial_synergies(s), s.policy.synergy_scale);
     return std::make_unique<learner::Peppcer>(shape.features_pt, std::move(init), o);
   }
   if (a == "power-adaptive") {

@@ -3,6 +3,10 @@
 
 #include "lsps/apps/rig.hpp"
 
+#ifdef LSPS_APPS_HAVE_NAO
+#include "lsps/sim/nao_joints.hpp"
+#endif
+
 namespace lsps::apps {
 
 int task_joints(const Settings& s) { return s.run.task == "arm-ik" ? s.arm.joints : 25; }
@@ -15,6 +19,16 @@ int task_steps(const Settings& s) {
 int hold_steps(const Settings& s) { return static_cast<int>(std::lround(s.nao.hold_s * s.rt.control_rate_hz)); }
 
 int policy_latent(const Settings& s) { return s.run.algorithm.rfind("peppcer", 0) == 0 ? s.policy.latent : 0; }
+
+Eigen::MatrixXd initial_synergies(const Settings& s) {
+  if (s.policy.initial_synergy == "none") return Eigen::MatrixXd(task_joints(s), 0);
+#ifdef LSPS_APPS_HAVE_NAO
+  if (s.policy.initial_synergy == "lateral-sway" && s.run.task == "nao-stand")
+    return Eigen::Map<const Eigen::VectorXd>(sim::kLateralSway.data(), sim::kNaoJoints);
+#endif
+  throw SettingsError("setting policy.initial_synergy = " + s.policy.initial_synergy +
+                      " is not available for task " + s.run.task + " in this build");
+}
 
 std::unique_ptr<run::ExecutorModel> base_executor_model(const Settings& s) {
   try {

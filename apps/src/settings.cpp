@@ -41,6 +41,9 @@ std::vector<Field> fields(Settings& s) {
       {"policy", "feature_width", &s.policy.feature_width, "Gaussian width in phase units (<= 0: spacing)"},
       {"policy", "initial_variance", &s.policy.initial_variance, "initial exploration variance"},
       {"policy", "w_scale", &s.policy.w_scale, "std of the random initial W"},
+      {"policy", "initial_synergy", &s.policy.initial_synergy,
+       "none | lateral-sway (nao-stand): W's first column at start"},
+      {"policy", "synergy_scale", &s.policy.synergy_scale, "the norm of that column"},
       {"learner", "weighting", &s.learner.weighting, "reward-to-go | return"},
       {"learner", "transform", &s.learner.transform, "none | shift-min | exp | rank"},
       {"learner", "beta", &s.learner.beta, "exp transform temperature"},
@@ -276,6 +279,12 @@ void validate(const Settings& s) {
   require(s.policy.initial_variance > 0.0 && std::isfinite(s.policy.initial_variance),
           "setting policy.initial_variance must be > 0");
   require(s.policy.w_scale > 0.0 && std::isfinite(s.policy.w_scale), "setting policy.w_scale must be > 0");
+  require_choice("policy.initial_synergy", s.policy.initial_synergy, "none", "lateral-sway");
+  require(s.policy.synergy_scale > 0.0 && std::isfinite(s.policy.synergy_scale),
+          "setting policy.synergy_scale must be > 0");
+  require(s.policy.initial_synergy == "none" || (s.run.task == "nao-stand" && s.run.algorithm.rfind("peppcer", 0) == 0),
+          "setting policy.initial_synergy = " + s.policy.initial_synergy +
+              " needs run.task = nao-stand and a peppcer algorithm");
   require_choice("learner.weighting", s.learner.weighting, "reward-to-go", "return");
   require_choice("learner.transform", s.learner.transform, "none", "shift-min", "exp", "rank");
   require(s.learner.rank_mu >= 0, "setting learner.rank_mu must be >= 0");

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "lsps/rt/rng.hpp"
 
@@ -66,6 +67,24 @@ LatentPolicy random_initial_policy(const Eigen::MatrixXd& initial_mean, int late
   for (Eigen::Index c = 0; c < p.projection.cols(); ++c)
     for (Eigen::Index r = 0; r < p.projection.rows(); ++r) p.projection(r, c) = w_scale * rng.normal();
   return p;
+}
+
+LatentPolicy with_initial_synergies(LatentPolicy policy, const Eigen::MatrixXd& directions,
+                                    double column_norm) {
+  if (directions.rows() != policy.projection.rows() || directions.cols() > policy.projection.cols())
+    throw std::invalid_argument("initial synergies: " + std::to_string(directions.rows()) + " x " +
+                                std::to_string(directions.cols()) + " directions for a W of " +
+                                std::to_string(policy.projection.rows()) + " x " +
+                                std::to_string(policy.projection.cols()));
+  if (!(column_norm > 0.0) || !std::isfinite(column_norm))
+    throw std::invalid_argument("initial synergies: the column norm must be > 0 and finite");
+  for (Eigen::Index c = 0; c < directions.cols(); ++c) {
+    const double norm = directions.col(c).norm();
+    if (!(norm > 0.0) || !std::isfinite(norm))
+      throw std::invalid_argument("initial synergies: direction " + std::to_string(c) + " is zero or not finite");
+    policy.projection.col(c) = directions.col(c) * (column_norm / norm);
+  }
+  return policy;
 }
 
 }  // namespace lsps::learner

@@ -250,3 +250,45 @@ TEST(NaoStand, TheHoldMeanShareReachesTheRunsTaskThroughTrainAndPlay) {
   expect_play_repeats_the_last_episode(base, scan);
   fs::remove_all(base);
 }
+
+// policy.initial_synergy = "lateral-sway" reaches the samples of `lsps train`: with the synergy's
+// column 10× the noise's σ, the first batch's Θ in the four roll joints lies along kLateralSway
+// (without it those four would spread over all their directions about equally).
+TEST(NaoStand, TheLateralSwaySynergyShapesTheFirstBatchThroughTrain) {
+  const fs::path base = fs::temp_directory_path() / ("lsps_nao_sway_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  TrainOptions o;
+  o.settings = nao_settings(base);
+  o.settings.policy.initial_synergy = "lateral-sway";
+  o.settings.policy.synergy_scale = 0.01;
+  o.quiet = true;
+  const RunSummary run = train(o);
+  ASSERT_TRUE(run.finished);
+  EXPECT_EQ(run.rt.rt_heap_allocations, 0u);
+  const RolloutLogScan scan = scan_rollout_log(base / "rollouts.lsrl");
+  ASSERT_GE(scan.episodes.size(), 3u);
+  using namespace lsps::sim;
+  const int rolls[4] = {kLHipRoll, kRHipRoll, kLAnkleRoll, kRAnkleRoll};
+  double along = 0.0, across = 0.0;
+  int samples = 0;
+  for (const LoggedEpisode& e : scan.episodes) {
+    if (e.kind != EpisodeKind::kSample || e.iteration != 0) continue;  // the first batch: about M = 0
+    ++samples;
+    const Eigen::MatrixXd& theta = e.theta;
+    for (Eigen::Index k = 0; k < theta.cols(); ++k) {
+      Eigen::Vector4d v, u;
+      for (int i = 0; i < 4; ++i) {
+        v[i] = theta(rolls[i], k);
+        u[i] = kLateralSway[rolls[i]] / 2.0;
+      }
+      along += std::pow(v.dot(u), 2);
+      across += (v - v.dot(u) * u).squaredNorm();
+    }
+  }
+  EXPECT_EQ(samples, 3);
+  // Along: (0.01 z)² per feature; across: 3 directions × (σ² + W's random column²) = 6e-6, so
+  // about 17 to 1 in expectation; without the synergy it is 1 to 3.
+  EXPECT_GT(along, 10.0 * across);
+  EXPECT_EQ(load_settings_file(base / "settings.toml").policy.initial_synergy, "lateral-sway");
+  fs::remove_all(base);
+}

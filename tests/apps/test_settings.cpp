@@ -362,3 +362,27 @@ TEST(Settings, TheHoldMeanShareSettingIsChecked) {
   validate(s);
   EXPECT_EQ(parse_settings(to_toml(s), "settings.toml").nao.hold_mean_share, 0.5);
 }
+
+TEST(Settings, TheInitialSynergySettingIsChecked) {
+  Settings s;
+  EXPECT_EQ(s.policy.initial_synergy, "none");
+  apply_override(s, "policy.initial_synergy=lateral-sway");
+  EXPECT_NE(error_of([&] { validate(s); }).find("needs run.task = nao-stand and a peppcer algorithm"), std::string::npos);
+  apply_override(s, "run.task=nao-stand");
+  apply_override(s, "run.algorithm=cmaes");
+  EXPECT_NE(error_of([&] { validate(s); }).find("needs run.task = nao-stand and a peppcer algorithm"), std::string::npos);
+  apply_override(s, "run.algorithm=peppcer-diag");
+  validate(s);
+  for (const char* bad : {"policy.synergy_scale=0", "policy.synergy_scale=-1", "policy.synergy_scale=inf"}) {
+    Settings b = s;
+    apply_override(b, bad);
+    EXPECT_NE(error_of([&] { validate(b); }).find("policy.synergy_scale must be > 0"), std::string::npos) << bad;
+  }
+  Settings unknown = s;
+  apply_override(unknown, "policy.initial_synergy=forward-lean");
+  EXPECT_NE(error_of([&] { validate(unknown); }).find("policy.initial_synergy"), std::string::npos);
+  apply_override(s, "policy.synergy_scale=0.003");
+  const Settings back = parse_settings(to_toml(s), "settings.toml");
+  EXPECT_EQ(back.policy.initial_synergy, "lateral-sway");
+  EXPECT_EQ(back.policy.synergy_scale, 0.003);
+}

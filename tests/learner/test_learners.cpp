@@ -133,6 +133,31 @@ TEST(Learners, ZeroInitialProjectionIsRejected) {
   EXPECT_THROW(Peppcer(phi, p, peppcer_options()), std::invalid_argument);
 }
 
+// with_initial_synergies: W's first k columns become the directions at the given norm, by hand
+// here (3-4-5 triangle); the other columns, M and σ² are the random policy's.
+TEST(Learners, InitialSynergiesReplaceWsFirstColumnsAtTheirNorm) {
+  const LatentPolicy p = random_initial_policy(Eigen::MatrixXd::Constant(4, 3, 0.5), 3, 0.1, 0.2, 7);
+  Eigen::MatrixXd d(4, 1);
+  d << 3.0, 0.0, -4.0, 0.0;
+  const LatentPolicy q = with_initial_synergies(p, d, 0.5);
+  EXPECT_NEAR(q.projection(0, 0), 0.3, 1e-15);
+  EXPECT_EQ(q.projection(1, 0), 0.0);
+  EXPECT_NEAR(q.projection(2, 0), -0.4, 1e-15);
+  EXPECT_EQ(q.projection(3, 0), 0.0);
+  EXPECT_EQ(q.projection.rightCols(2), p.projection.rightCols(2));
+  EXPECT_EQ(q.mean, p.mean);
+  EXPECT_EQ(q.variance, p.variance);
+  EXPECT_EQ(with_initial_synergies(p, Eigen::MatrixXd(4, 0), 0.5).projection, p.projection);
+  Eigen::MatrixXd zero = Eigen::MatrixXd::Zero(4, 1), nan = d;
+  nan(1, 0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(with_initial_synergies(p, Eigen::MatrixXd::Ones(5, 1), 0.5), std::invalid_argument);
+  EXPECT_THROW(with_initial_synergies(p, Eigen::MatrixXd::Ones(4, 4), 0.5), std::invalid_argument);
+  EXPECT_THROW(with_initial_synergies(p, zero, 0.5), std::invalid_argument);
+  EXPECT_THROW(with_initial_synergies(p, nan, 0.5), std::invalid_argument);
+  for (double bad : {0.0, -1.0, std::numeric_limits<double>::infinity()})
+    EXPECT_THROW(with_initial_synergies(p, d, bad), std::invalid_argument) << bad;
+}
+
 TEST(Learners, PowerAdaptiveEqualsPeppcerDiagonalAsWVanishes) {
   const Eigen::MatrixXd phi = features(5, 12);
   rt::Rng rng(8);

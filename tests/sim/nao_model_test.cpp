@@ -109,5 +109,39 @@ TEST(NaoModel, RejectsNonFiniteCommandsAndHolds) {
   EXPECT_GT(plant.sensors().head_height_m, 0.43);
 }
 
+// kLateralSway is a motion the double-support chain allows: moved along it by δ from StandInit,
+// both soles shift sideways together in the torso frame (the torso goes over the left foot), and
+// the right sole's place relative to the left one changes only at second order in δ. One hip roll
+// alone, the same size of step, moves the soles apart at first order.
+TEST(NaoModel, TheLateralSwayMovesTheBodyOverBothSolesWithoutMovingThemApart) {
+  NaoPlant plant(quick_config());
+  const double step_rad = 1e-3;
+  auto moved = [&](const std::array<double, kNaoJoints>& direction) {
+    std::array<double, kNaoJoints> q = kStandInit;
+    for (int j = 0; j < kNaoJoints; ++j) q[j] += step_rad * direction[j] / 2.0;  // |direction| = 2
+    return plant.key_points_in_torso(q);
+  };
+  auto apart = [](const NaoKeyPoints& k, int axis) { return k.right_sole_m[axis] - k.left_sole_m[axis]; };
+  const NaoKeyPoints at = plant.key_points_in_torso(kStandInit);
+  const NaoKeyPoints sway = moved(kLateralSway);
+  std::array<double, kNaoJoints> hip_roll{};
+  hip_roll[kLHipRoll] = -2.0;
+  const NaoKeyPoints hip = moved(hip_roll);
+  for (int axis = 0; axis < 3; ++axis) {
+    EXPECT_LT(std::abs(apart(sway, axis) - apart(at, axis)), 2e-7) << "axis " << axis;
+  }
+  double hip_apart_m = 0.0;
+  for (int axis = 0; axis < 3; ++axis) hip_apart_m += std::pow(apart(hip, axis) - apart(at, axis), 2);
+  EXPECT_GT(std::sqrt(hip_apart_m), 1e-4);
+  // The shift: each leg, hip roll axis to ankle roll axis, turns by δ / 2 (the ankle roll turns the
+  // foot back): StandInit's thigh (0.100 m) is 0.45 rad off the vertical, its tibia (0.1029 m)
+  // 0.25 rad, so the axes are 0.1897 m apart vertically and the soles move −y by that × δ / 2.
+  const double lever_m = 0.100 * std::cos(0.45) + 0.1029 * std::cos(0.25);
+  const double left_dy_m = sway.left_sole_m[1] - at.left_sole_m[1];
+  EXPECT_NEAR(left_dy_m, -lever_m * step_rad / 2.0, 0.01 * lever_m * step_rad / 2.0);
+  EXPECT_NEAR(sway.right_sole_m[1] - at.right_sole_m[1], left_dy_m, 2e-7);
+  EXPECT_LT(std::abs(sway.left_sole_m[2] - at.left_sole_m[2]), 0.05 * std::abs(left_dy_m));
+}
+
 }  // namespace
 }  // namespace lsps::sim

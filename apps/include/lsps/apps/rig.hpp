@@ -30,6 +30,9 @@ int task_steps(const Settings& s);
 // nao.hold_s in control periods (rt::ExecutorModel::hold_steps), converted as task_steps converts nao.episode_s.
 int hold_steps(const Settings& s);
 int policy_latent(const Settings& s);  // N for PePPcEr, 0 for the others
+// policy.initial_synergy as directions (joints × k; 0 columns for "none"), for
+// learner::with_initial_synergies.
+Eigen::MatrixXd initial_synergies(const Settings& s);
 
 Rig make_arm_rig(const Settings& s);      // arm-ik on sim (kinematic arm) or can
 Rig make_nao_sim_rig(const Settings& s);  // nao-stand on the Simbody plant (sim::PlantBus)

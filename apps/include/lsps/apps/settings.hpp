@@ -29,6 +29,11 @@ struct PolicySettings {
   double feature_width = 0.0;      // in phase units; <= 0: the centre spacing
   double initial_variance = 0.01;  // σ² of E (rad² per unit feature weight)
   double w_scale = 0.1;            // W_ij ~ N(0, w_scale²) at start (W = 0 is an EM fixed point)
+  // A prior synergy as W's first column at start (PePPcEr; learner::with_initial_synergies):
+  // "none", or "lateral-sway" (nao-stand: sim::kLateralSway, the weight shifted over the left foot
+  // with both soles flat), its norm synergy_scale. The other columns stay random (w_scale).
+  std::string initial_synergy = "none";
+  double synergy_scale = 0.004;
 };
 
 struct LearnerSettings {

@@ -40,4 +40,12 @@ class Peppcer final : public RewardWeightedLearner {
 LatentPolicy random_initial_policy(const Eigen::MatrixXd& initial_mean, int latent, double variance,
                                    double w_scale, std::uint64_t seed);
 
+// `policy` with W's first k columns replaced by the k columns of `directions` (D × k, k ≤ N), each
+// scaled to Euclidean norm `column_norm` (σ-like units: per unit latent, per unit feature weight):
+// a prior synergy the exploration starts along, e.g. a motion the robot's kinematics allow, instead
+// of one the seed draws. W's other columns, M and σ² are kept. Throws std::invalid_argument on a
+// shape mismatch, a zero or non-finite direction, or a column_norm that is not > 0 and finite.
+LatentPolicy with_initial_synergies(LatentPolicy policy, const Eigen::MatrixXd& directions,
+                                    double column_norm);
+
 }  // namespace lsps::learner

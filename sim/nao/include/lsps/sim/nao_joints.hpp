@@ -56,4 +56,19 @@ inline constexpr std::array<double, kNaoJoints> kStandInit = {
     0.0,  -0.45, 0.70,  -0.35, 0.0,              // right leg
     1.40, -0.30, 1.39,  1.01,  0.0, 0.25};       // right arm
 
+// The lateral sway, a direction in joint space (bus order, unnormalised): both hip rolls −1, both
+// ankle rolls +1. It is the parallelogram roll of geometry.md §4: to first order the pelvis moves
+// sideways, toward the left foot, while both soles stay flat and where they are, so it is a motion
+// the double-support chain allows (nao_model_test checks it against the forward kinematics). A
+// prior synergy for policy.initial_synergy = "lateral-sway": the one-leg stand has to find this
+// shift of the weight before the right foot can lift, and eq. 25 does not see it until then.
+inline constexpr std::array<double, kNaoJoints> kLateralSway = [] {
+  std::array<double, kNaoJoints> d{};
+  d[kLHipRoll] = -1.0;
+  d[kRHipRoll] = -1.0;
+  d[kLAnkleRoll] = 1.0;
+  d[kRAnkleRoll] = 1.0;
+  return d;
+}();
+
 }  // namespace lsps::sim
