@@ -38,6 +38,21 @@ Settings nao_settings(const fs::path& out) {
   return s;
 }
 
+// A fresh folder for one test's run (removed first), named by `tag` and the process id.
+fs::path fresh_dir(const std::string& tag) {
+  const fs::path dir = fs::temp_directory_path() / ("lsps_nao_" + tag + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  return dir;
+}
+
+// A quiet `lsps train` of the tiny run above into `out`.
+TrainOptions tiny_train(const fs::path& out) {
+  TrainOptions o;
+  o.settings = nao_settings(out);
+  o.quiet = true;
+  return o;
+}
+
 // The offline runner (sim::OneLegStandRunner: its own executor and plant, no RT loop) of the tiny
 // runs above (T = 30, 4 features), holding `hold_steps` ticks with the reward's hold share.
 lsps::sim::OneLegStandRunner tiny_runner(int hold_steps, double hold_mean_share) {
@@ -144,12 +159,9 @@ TEST(NaoStand, SimulatedRunsAreBitReproducibleAndPlayMatchesTheLastEvaluation) {
 // StandInit's 0.445 m), the head term is clipped there, so the standing robot's reward is
 // exp(β (rf − rf_max) − γ lf), recomputed here from the logged heights with the task's defaults.
 TEST(NaoStand, TheHeadClipSettingReachesTheReward) {
-  const fs::path dir = fs::temp_directory_path() / ("lsps_nao_hclip_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  TrainOptions o;
-  o.settings = nao_settings(dir);
+  const fs::path dir = fresh_dir("hclip");
+  TrainOptions o = tiny_train(dir);
   o.settings.nao.head_max_m = 0.40;
-  o.quiet = true;
   ASSERT_TRUE(train(o).finished);
   const RolloutLogScan scan = scan_rollout_log(dir / "rollouts.lsrl");
   ASSERT_FALSE(scan.episodes.empty());
@@ -166,13 +178,10 @@ TEST(NaoStand, TheHeadClipSettingReachesTheReward) {
 // every episode pays alpha_low per metre below it, and each logged reward equals the closed form
 // recomputed from its logged heights with the task's other defaults.
 TEST(NaoStand, TheLowHeadSettingsReachTheReward) {
-  const fs::path dir = fs::temp_directory_path() / ("lsps_nao_hlow_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  TrainOptions o;
-  o.settings = nao_settings(dir);
+  const fs::path dir = fresh_dir("hlow");
+  TrainOptions o = tiny_train(dir);
   o.settings.nao.head_low_m = 0.50;
   o.settings.nao.alpha_low = 40.0;
-  o.quiet = true;
   ASSERT_TRUE(train(o).finished);
   const RolloutLogScan scan = scan_rollout_log(dir / "rollouts.lsrl");
   ASSERT_FALSE(scan.episodes.empty());
@@ -231,13 +240,10 @@ TEST(NaoStand, TheHoldSettingHoldsEveryEpisodeBeforeItsRewardThroughTrainAndPlay
 // end alone (the share acts on the RT loop's task, not only offline), and play of the policy ends
 // as the run's last evaluation did (play reads the share from the run's settings.toml).
 TEST(NaoStand, TheHoldMeanShareReachesTheRunsTaskThroughTrainAndPlay) {
-  const fs::path base = fs::temp_directory_path() / ("lsps_nao_hold_mean_" + std::to_string(::getpid()));
-  fs::remove_all(base);
-  TrainOptions o;
-  o.settings = nao_settings(base);
+  const fs::path base = fresh_dir("hold_mean");
+  TrainOptions o = tiny_train(base);
   o.settings.nao.hold_s = 0.2;
   o.settings.nao.hold_mean_share = 1.0;
-  o.quiet = true;
   const RunSummary run = train(o);
   ASSERT_TRUE(run.finished);
   EXPECT_EQ(run.rt.rt_heap_allocations, 0u);
@@ -255,13 +261,10 @@ TEST(NaoStand, TheHoldMeanShareReachesTheRunsTaskThroughTrainAndPlay) {
 // column 10× the noise's σ, the first batch's Θ in the four roll joints lies along kLateralSway
 // (without it those four would spread over all their directions about equally).
 TEST(NaoStand, TheLateralSwaySynergyShapesTheFirstBatchThroughTrain) {
-  const fs::path base = fs::temp_directory_path() / ("lsps_nao_sway_" + std::to_string(::getpid()));
-  fs::remove_all(base);
-  TrainOptions o;
-  o.settings = nao_settings(base);
+  const fs::path base = fresh_dir("sway");
+  TrainOptions o = tiny_train(base);
   o.settings.policy.initial_synergy = "lateral-sway";
   o.settings.policy.synergy_scale = 0.01;
-  o.quiet = true;
   const RunSummary run = train(o);
   ASSERT_TRUE(run.finished);
   EXPECT_EQ(run.rt.rt_heap_allocations, 0u);
