@@ -116,8 +116,8 @@ def main():
               f"{final_ok}/{len(firsts)} end successful; {clean}/{len(firsts)} succeed with no fall after")
         if len(runs) >= SET_SIZE:
             all_meet, median, both = part1_odds(runs)
-            print(f"{SET_SIZE} of these seeds at random: all meet the per-run bar {100 * all_meet:.1f} %, "
-                  f"median first success <= {MEDIAN_BAR} {100 * median:.1f} %, both (part 1) {100 * both:.1f} %")
+            print(f"{SET_SIZE} of these seeds at random: all meet the per-run bar {100 * all_meet:.3g} %, "
+                  f"median first success <= {MEDIAN_BAR} {100 * median:.3g} %, both (part 1) {100 * both:.3g} %")
 
 
 if __name__ == "__main__":
