@@ -24,10 +24,12 @@ learner::RewardWeightedOptions common_options(const Settings& s) {
   o.ridge_relative = s.learner.mean_ridge;
   o.rollouts_per_update = s.run.rollouts_per_iteration;
   o.guard_fraction = s.learner.guard_fraction;
+  o.guard_prefers_success = s.learner.guard_prefers_success;
   o.exploration_rate = s.learner.exploration_rate;
   o.elitist_mean = s.learner.elitist_mean;
   o.elitist_min_return = s.learner.elitist_min_return;
   o.elitist_prefers_success = s.learner.elitist_prefers_success;
+  o.elite_from_evaluations = s.learner.elite_from_evaluations;
   o.elite_miss_shrink = s.learner.elite_miss_shrink;
   o.elite_hit_share = s.learner.elite_hit_share;
   o.elite_variance_floor = s.learner.elite_variance_floor;

@@ -54,9 +54,11 @@ std::vector<Field> fields(Settings& s) {
       {"learner", "em_iterations", &s.learner.em_iterations, "inner EM sweeps per update (PePPcEr)"},
       {"learner", "residual_mean", &s.learner.residual_mean, "new (= updated) | old (= sampling): mean of the W/variance residuals (M after eq. 19, or the sampling M)"},
       {"learner", "guard_fraction", &s.learner.guard_fraction, "back to the best evaluated policy when an evaluation returns < this x the best (0 = off)"},
+      {"learner", "guard_prefers_success", &s.learner.guard_prefers_success, "guard: an evaluation the task's success metric calls a success outranks every other (a failure after a success is rejected)"},
       {"learner", "elitist_mean", &s.learner.elitist_mean, "the mean is the best rollout's theta seen so far (W and variances from the EM; deterministic plants)"},
       {"learner", "elitist_min_return", &s.learner.elitist_min_return, "elitist mean: only once the best rollout returns at least this (-inf: from the first update)"},
       {"learner", "elitist_prefers_success", &s.learner.elitist_prefers_success, "elitist mean: a rollout the task's success metric calls a success outranks every other, and is the mean whatever its return"},
+      {"learner", "elite_from_evaluations", &s.learner.elite_from_evaluations, "elitist mean preferring success: an evaluation of the mean policy the task calls a success is an elite candidate like a rollout"},
       {"learner", "elite_variance_floor", &s.learner.elite_variance_floor,
        "elitist mean in force: the variance floor once the mean is the (successful) elite (0 = variance_floor)"},
       {"learner", "elite_miss_shrink", &s.learner.elite_miss_shrink, "elitist mean in force: a batch with no rollout within guard_fraction of the elite's return keeps the previous exploration x this (1 = off)"},
@@ -310,8 +312,12 @@ void validate(const Settings& s) {
           "setting learner.elitist_min_return must be a number below inf (-inf: from the first update)");
   require(s.learner.elitist_mean || s.learner.elitist_min_return == -std::numeric_limits<double>::infinity(),
           "setting learner.elitist_min_return needs learner.elitist_mean = true");
+  require(s.learner.guard_fraction > 0.0 || !s.learner.guard_prefers_success,
+          "setting learner.guard_prefers_success needs learner.guard_fraction > 0");
   require(s.learner.elitist_mean || !s.learner.elitist_prefers_success,
           "setting learner.elitist_prefers_success needs learner.elitist_mean = true");
+  require(!s.learner.elite_from_evaluations || s.learner.elitist_prefers_success,
+          "setting learner.elite_from_evaluations needs learner.elitist_prefers_success = true");
   require(s.learner.elite_miss_shrink > 0.0 && s.learner.elite_miss_shrink <= 1.0,
           "setting learner.elite_miss_shrink must be in (0, 1]");
   require(s.learner.elite_miss_shrink == 1.0 || (s.learner.elitist_mean && s.learner.guard_fraction > 0.0),

@@ -128,7 +128,7 @@ LearningSession::Event LearningSession::accept(LoggedEpisode& e) {
       // keeps coming from the rejected one, however far sampling ran ahead, so runs and resumes stay
       // bit-exact). The curve keeps the rejected policy's evaluation: it is a measurement.
       const bool last = round_ >= iterations_;
-      if (usable && learner_->observe_evaluation(p.eval_return, last)) {
+      if (usable && learner_->observe_evaluation(p.eval_return, e.task_success, last)) {
         ++counters_.guard_rejections;
         ev.guard_rejected = true;
         ev.guard_restored = last;

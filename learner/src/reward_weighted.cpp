@@ -42,6 +42,8 @@ RewardWeightedLearner::RewardWeightedLearner(Eigen::MatrixXd features, LatentPol
     throw std::invalid_argument("elite_variance_floor > 0 needs elitist_mean");
   if (!(options_.elite_miss_shrink > 0.0 && options_.elite_miss_shrink <= 1.0))
     throw std::invalid_argument("elite_miss_shrink must be in (0, 1]");
+  if (options_.elite_from_evaluations && !(options_.elitist_mean && options_.elitist_prefers_success))
+    throw std::invalid_argument("elite_from_evaluations needs elitist_mean and elitist_prefers_success");
   if (options_.elite_miss_shrink < 1.0 && !(options_.elitist_mean && options_.guard_fraction > 0.0))
     throw std::invalid_argument("elite_miss_shrink < 1 needs elitist_mean and guard_fraction > 0");
   if (!(options_.elite_hit_share >= 0.0 && options_.elite_hit_share <= 1.0))
@@ -272,18 +274,32 @@ void RewardWeightedLearner::restore_best() {
   ++guard_restores_;
 }
 
-bool RewardWeightedLearner::observe_evaluation(double eval_return, bool now) {
-  if (!(options_.guard_fraction > 0.0) || !std::isfinite(eval_return)) return false;
-  if (!has_best_ || eval_return >= best_eval_return_ || at_best_) {
+bool RewardWeightedLearner::observe_evaluation(double eval_return, bool task_success, bool now) {
+  if (!std::isfinite(eval_return)) return false;
+  // A successful evaluation as the elite (the ranking of update(): a success first, then by return).
+  if (options_.elite_from_evaluations && task_success && (!elite_success_ || eval_return > elite_return_)) {
+    elite_theta_ = policy_.mean;
+    elite_return_ = eval_return;
+    elite_success_ = true;
+  }
+  if (!(options_.guard_fraction > 0.0)) return false;
+  const bool rank_success = options_.guard_prefers_success;
+  const bool success = rank_success && task_success;
+  // Against the record: a better class (a success over a failure) wins outright, a worse one
+  // loses outright; within a class, by return.
+  const bool better = success != best_eval_success_ ? success : eval_return >= best_eval_return_;
+  if (!has_best_ || better || at_best_) {
     has_best_ = true;
     at_best_ = true;
     restore_pending_ = false;
     best_eval_return_ = eval_return;
+    best_eval_success_ = success;
     best_policy_ = policy_;
     best_memory_ = memory_;
     return false;
   }
-  if (eval_return >= options_.guard_fraction * best_eval_return_) return false;
+  const bool worse_class = best_eval_success_ && !success;
+  if (!worse_class && eval_return >= options_.guard_fraction * best_eval_return_) return false;
   restore_pending_ = true;
   if (now) {
     restore_best();

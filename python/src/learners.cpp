@@ -263,10 +263,13 @@ void bind_learners(py::module_& m) {
                     "guard's record and the version are reset).")
       .def(
           "observe_evaluation",
-          [](PyLearner& l, double eval_return, bool now) { return l.get().observe_evaluation(eval_return, now); },
-          py::arg("eval_return"), py::arg("now") = false,
-          "Report a noise-free evaluation's return; True when the guard rejects the policy (the next update "
-          "starts from the best one seen; now=True goes back at once).")
+          [](PyLearner& l, double eval_return, bool now, bool task_success) {
+            return l.get().observe_evaluation(eval_return, task_success, now);
+          },
+          py::arg("eval_return"), py::arg("now") = false, py::arg("task_success") = false,
+          "Report a noise-free evaluation's return (and whether the task called it a success, read by "
+          "learner.guard_prefers_success); True when the guard rejects the policy (the next update starts "
+          "from the best one seen; now=True goes back at once).")
       .def_property_readonly("name", [](PyLearner& l) { return l.get().name(); }, "The algorithm, e.g. 'PePPcEr (isotropic)'.")
       .def_property_readonly("version", [](PyLearner& l) { return l.get().version(); },
                              "Policy changes so far (updates and guard restores).")

@@ -37,7 +37,8 @@ Settings small_arm(const std::string& algorithm = "peppcer") {
 
 // The arm episode as the executor runs it in absolute mode on the kinematic plant (no clamps are
 // reached at these scales): a_t = Θ φ_t, r_t = exp(−D_t).
-LoggedEpisode simulate(const EpisodeParams& ep, const TaskShape& shape, bool nan_reward = false) {
+LoggedEpisode simulate(const EpisodeParams& ep, const TaskShape& shape, bool nan_reward = false,
+                       bool only_evaluations_succeed = false) {
   const lsps::sim::CircleTracking tracking(lsps::sim::PlanarArm(shape.joints),
                                            lsps::sim::CircleSettings{0.4, 0.3, 0.2, shape.steps});
   LoggedEpisode e;
@@ -62,7 +63,9 @@ LoggedEpisode simulate(const EpisodeParams& ep, const TaskShape& shape, bool nan
   if (nan_reward) e.rewards(shape.steps / 2) = std::nan("");
   e.reward_nonfinite = nan_reward;
   // A made-up judgement, for learner.elitist_prefers_success: every fifth episode "succeeds".
-  e.metrics = {{"sum_distance_m", sum}, {"success", ep.episode_id % 5 == 2 ? 1.0 : 0.0}};
+  // With only_evaluations_succeed, no sample does (for learner.elite_from_evaluations).
+  const bool success = ep.episode_id % 5 == 2 && (ep.evaluation || !only_evaluations_succeed);
+  e.metrics = {{"sum_distance_m", sum}, {"success", success ? 1.0 : 0.0}};
   return e;
 }
 
@@ -75,7 +78,8 @@ LearningSession make_session(const Settings& s, const TaskShape& shape) {
 // Sample number `nan_every` (1-based, 0 = never) gets a NaN reward. Appends to `episodes`.
 // Evaluation number k (1-based) in `abort_evaluations` is aborted (a bus fault), as on a robot.
 void run_live(LearningSession& session, const TaskShape& shape, std::vector<LoggedEpisode>& episodes,
-              int nan_every = 0, const std::vector<int>& abort_evaluations = {}) {
+              int nan_every = 0, const std::vector<int>& abort_evaluations = {},
+              bool only_evaluations_succeed = false) {
   std::deque<EpisodeParams> queue;
   auto ep = std::make_unique<EpisodeParams>();
   int samples = 0, evaluations = 0;
@@ -90,7 +94,8 @@ void run_live(LearningSession& session, const TaskShape& shape, std::vector<Logg
     queue.pop_front();
     const bool sample = !front.evaluation;
     if (sample) ++samples;
-    LoggedEpisode e = simulate(front, shape, sample && nan_every > 0 && samples % nan_every == 0);
+    LoggedEpisode e =
+        simulate(front, shape, sample && nan_every > 0 && samples % nan_every == 0, only_evaluations_succeed);
     if (!sample && std::count(abort_evaluations.begin(), abort_evaluations.end(), ++evaluations) > 0) {
       e.aborted = true;
       e.completed = false;
@@ -179,6 +184,48 @@ TEST(LearningSession, TheSuccessMetricReachesTheElitistLearnerLiveAndInAReplay) 
     replayed.replay(e);
   }
   EXPECT_EQ(replayed.learner().mean_theta(), best_success_theta);
+}
+
+// The session hands the learner each evaluation's success too: with learner.elite_from_evaluations,
+// and a made-up metric that calls some evaluations and no sample a success, the elite at the end is
+// a success returning what the best successful evaluation returned (brute force over the log), live
+// and in a replay, and the mean is its policy.
+TEST(LearningSession, TheSuccessOfEvaluationsReachesTheLearnerLiveAndInAReplay) {
+  Settings s = small_arm("peppcer");
+  s.learner.elitist_mean = true;
+  s.learner.elitist_prefers_success = true;
+  s.learner.elite_from_evaluations = true;
+  s.learner.guard_fraction = 0.5;
+  s.learner.guard_prefers_success = true;
+  const TaskShape shape = task_shape(s);
+  LearningSession live = make_session(s, shape);
+  std::vector<LoggedEpisode> log;
+  run_live(live, shape, log, 0, {}, true);
+  double best = -std::numeric_limits<double>::infinity();
+  Eigen::MatrixXd best_theta;
+  int successful_evaluations = 0;
+  for (const LoggedEpisode& e : log) {
+    if (e.metric("success") < 0.5) continue;
+    EXPECT_EQ(e.kind, EpisodeKind::kEvaluation);
+    ++successful_evaluations;
+    if (e.total_return() > best) {
+      best = e.total_return();
+      best_theta = e.theta;
+    }
+  }
+  ASSERT_GT(successful_evaluations, 0);
+  const auto& learner = dynamic_cast<const RewardWeightedLearner&>(live.learner());
+  EXPECT_TRUE(learner.elite_is_success());
+  EXPECT_EQ(learner.elite_return(), best);
+  EXPECT_EQ(learner.elite_theta(), best_theta);
+  LearningSession replayed = make_session(s, shape);
+  for (LoggedEpisode e : log) {
+    e.task_success = false;  // as a log reader that did not derive it would hand it over
+    replayed.replay(e);
+  }
+  const auto& replayed_learner = dynamic_cast<const RewardWeightedLearner&>(replayed.learner());
+  EXPECT_EQ(replayed_learner.elite_return(), best);
+  EXPECT_EQ(replayed.learner().mean_theta(), live.learner().mean_theta());
 }
 
 TEST(LearningSession, ANanRewardIsRejectedCountedReplacedAndNeverLearnedFrom) {

@@ -189,6 +189,35 @@ TEST(Settings, TheElitistPrefersSuccessSettingIsCheckedAndReachesTheLearner) {
   EXPECT_TRUE(parse_settings(to_toml(s), "settings.toml").learner.elitist_prefers_success);
 }
 
+// learner.guard_prefers_success: off by default, refused without the guard, and what it is reaches
+// the learner and round-trips through settings.toml.
+TEST(Settings, TheGuardPrefersSuccessSettingIsCheckedAndReachesTheLearner) {
+  Settings s;
+  EXPECT_FALSE(reward_weighted_options_of(s).guard_prefers_success);
+  apply_override(s, "learner.guard_prefers_success=true");
+  EXPECT_NE(error_of([&] { validate(s); }).find("learner.guard_prefers_success needs learner.guard_fraction"),
+            std::string::npos);
+  apply_override(s, "learner.guard_fraction=0.5");
+  validate(s);
+  EXPECT_TRUE(reward_weighted_options_of(s).guard_prefers_success);
+  EXPECT_TRUE(parse_settings(to_toml(s), "settings.toml").learner.guard_prefers_success);
+}
+
+// learner.elite_from_evaluations: off by default, refused without the elitist mean that prefers
+// success, and what it is reaches the learner and round-trips through settings.toml.
+TEST(Settings, TheEliteFromEvaluationsSettingIsCheckedAndReachesTheLearner) {
+  Settings s;
+  EXPECT_FALSE(reward_weighted_options_of(s).elite_from_evaluations);
+  apply_override(s, "learner.elite_from_evaluations=true");
+  EXPECT_NE(error_of([&] { validate(s); }).find("learner.elite_from_evaluations needs learner.elitist_prefers_success"),
+            std::string::npos);
+  apply_override(s, "learner.elitist_mean=true");
+  apply_override(s, "learner.elitist_prefers_success=true");
+  validate(s);
+  EXPECT_TRUE(reward_weighted_options_of(s).elite_from_evaluations);
+  EXPECT_TRUE(parse_settings(to_toml(s), "settings.toml").learner.elite_from_evaluations);
+}
+
 // learner.elite_miss_shrink: off (1) by default, refused outside (0, 1] and without the elitist mean
 // and the guard's fraction (its bar), and what it is reaches the learner and round-trips.
 TEST(Settings, TheEliteMissShrinkSettingIsCheckedAndReachesTheLearner) {

@@ -293,6 +293,60 @@ TEST(Learners, ImportanceSamplingUsesTheBestK) {
   EXPECT_LT((pw.policy().mean - ref.policy().mean).norm(), 1e-12);
 }
 
+// guard_prefers_success: the guard ranks a successful evaluation above every failed one, whatever
+// the returns (the one-leg stand's fall that returned 4 times its stand, seed 104), and by return
+// within each class; off, the success flag changes nothing.
+TEST(Learners, GuardPrefersSuccessRanksASuccessfulEvaluationAboveAnyFailedOne) {
+  const Eigen::MatrixXd phi = features(5, 10);
+  rt::Rng init(4);
+  const Toy toy{phi, random_matrix(init, 3, 5)};
+  PeppcerOptions o = peppcer_options();
+  o.common.rollouts_per_update = 8;
+  o.common.guard_fraction = 0.5;
+  PeppcerOptions prefers_options = o;
+  prefers_options.common.guard_prefers_success = true;
+  const LatentPolicy start = random_initial_policy(Eigen::MatrixXd::Zero(3, 5), 2, 0.05, 0.2, 5);
+  Peppcer plain(phi, start, o), prefers(phi, start, prefers_options);
+  rt::Rng rng_a(8), rng_b(8);
+  // Version 0 fails with a high return; the update's policy succeeds with a quarter of it.
+  EXPECT_FALSE(plain.observe_evaluation(0.056, false, false));
+  EXPECT_FALSE(prefers.observe_evaluation(0.056, false, false));
+  ASSERT_TRUE(plain.update(batch_of(plain, toy, rng_a, 8)).ok);
+  ASSERT_TRUE(prefers.update(batch_of(prefers, toy, rng_b, 8)).ok);
+  const LatentPolicy success = prefers.policy();
+  EXPECT_TRUE(plain.observe_evaluation(0.015, true, false));     // < 0.5 x 0.056: the success is rejected
+  EXPECT_FALSE(prefers.observe_evaluation(0.015, true, false));  // a success outranks the failure: the record
+  // A failure after it, whatever it returns, is rejected, and the next update starts from the success.
+  ASSERT_TRUE(prefers.update(batch_of(prefers, toy, rng_b, 8)).ok);
+  EXPECT_TRUE(prefers.observe_evaluation(1.0, false, false));
+  const RolloutBatch batch = batch_of(prefers, toy, rng_b, 8);
+  Peppcer from_success(phi, success, o);
+  ASSERT_TRUE(from_success.update(batch).ok);
+  ASSERT_TRUE(prefers.update(batch).ok);
+  EXPECT_EQ(prefers.guard_restores(), 1u);
+  EXPECT_EQ(prefers.policy().mean, from_success.policy().mean);
+  EXPECT_EQ(prefers.policy().projection, from_success.policy().projection);
+  EXPECT_EQ(prefers.policy().variance, from_success.policy().variance);
+  // Among successes, by return: within the fraction kept, under it rejected, above it the record.
+  EXPECT_FALSE(prefers.observe_evaluation(0.008, true, false));  // >= 0.5 x 0.015
+  ASSERT_TRUE(prefers.update(batch_of(prefers, toy, rng_b, 8)).ok);
+  EXPECT_TRUE(prefers.observe_evaluation(0.007, true, false));   // < 0.5 x 0.015
+  ASSERT_TRUE(prefers.update(batch_of(prefers, toy, rng_b, 8)).ok);
+  EXPECT_FALSE(prefers.observe_evaluation(0.02, true, false));   // the record now
+  ASSERT_TRUE(prefers.update(batch_of(prefers, toy, rng_b, 8)).ok);
+  EXPECT_TRUE(prefers.observe_evaluation(0.0099, true, true));   // < 0.5 x 0.02, at the run's end: back at once
+  EXPECT_EQ(prefers.guard_restores(), 3u);
+  // Off: the two-argument form and a success flag judge alike.
+  Peppcer off_a(phi, start, o), off_b(phi, start, o);
+  EXPECT_FALSE(off_a.observe_evaluation(1.0, false));
+  EXPECT_FALSE(off_b.observe_evaluation(1.0, true, false));
+  rt::Rng rng_c(9), rng_d(9);
+  ASSERT_TRUE(off_a.update(batch_of(off_a, toy, rng_c, 8)).ok);
+  ASSERT_TRUE(off_b.update(batch_of(off_b, toy, rng_d, 8)).ok);
+  EXPECT_TRUE(off_a.observe_evaluation(0.4, true));
+  EXPECT_TRUE(off_b.observe_evaluation(0.4, true, true));
+}
+
 TEST(Learners, GuardStartsTheNextUpdateFromTheBestEvaluatedPolicyWhenAnEvaluationFallsBelowItsFraction) {
   const Eigen::MatrixXd phi = features(5, 10);
   rt::Rng init(4);
@@ -620,6 +674,62 @@ TEST(Learners, ElitistPrefersSuccessTakesTheBestSuccessfulRolloutOnceThereIsOne)
   }
   EXPECT_TRUE(elite_was_not_the_best) << "the best successful rollout must differ from the best one for the test to mean anything";
   EXPECT_EQ(plain.policy().mean, best_any_theta);  // without the option: the best return
+}
+
+// elite_from_evaluations: a successful evaluation of the mean policy is an elite candidate. Told
+// the same batches (no rollout a success until the fourth), a learner with it keeps the evaluated
+// mean as its mean from the update after the evaluation, although every later rollout returns more
+// (without it the mean is the best-returning rollout's Θ); a failed evaluation, and a successful one
+// returning less than the elite, change nothing; a successful rollout returning more replaces it.
+TEST(Learners, EliteFromEvaluationsKeepsASuccessfulEvaluationAsTheMean) {
+  ElitistToy t;
+  const Eigen::MatrixXd& phi = t.phi;
+  PeppcerOptions prefers = t.elitist_options;
+  prefers.common.elitist_prefers_success = true;
+  PeppcerOptions from_evals = prefers;
+  from_evals.common.elite_from_evaluations = true;
+  Peppcer with(phi, t.start, from_evals);
+  rt::Rng rng(31);
+  ASSERT_TRUE(with.update(batch_of(with, t.toy, rng, 10)).ok);  // an ordinary elitist step first
+  // `with` is evaluated a success at a return below every rollout it will be told.
+  const Eigen::MatrixXd evaluated = with.policy().mean;
+  EXPECT_FALSE(with.observe_evaluation(-1e6, false, false));  // a failure: not a candidate
+  EXPECT_FALSE(with.elite_is_success());
+  EXPECT_FALSE(with.observe_evaluation(-1e3, true, false));
+  EXPECT_TRUE(with.elite_is_success());
+  EXPECT_EQ(with.elite_theta(), evaluated);
+  EXPECT_EQ(with.elite_return(), -1e3);
+  EXPECT_FALSE(with.observe_evaluation(-2e3, true, false));  // a lower success: the elite stays
+  EXPECT_EQ(with.elite_return(), -1e3);
+  EXPECT_FALSE(with.observe_evaluation(-999.0, true, false));  // a higher one (a re-measurement): the elite
+  EXPECT_EQ(with.elite_return(), -999.0);
+  for (int update = 0; update < 4; ++update) {
+    RolloutBatch batch = batch_of(with, t.toy, rng, 10);
+    double best = -std::numeric_limits<double>::infinity();
+    Eigen::MatrixXd best_theta;
+    track_best(batch, best, best_theta);
+    ASSERT_GT(best, -999.0);
+    if (update == 3) {
+      for (Rollout& r : batch) r.task_success = r.total_return() == best;
+    }
+    Peppcer told_without(phi, with.policy(), prefers);  // the same batch without the option
+    ASSERT_TRUE(told_without.update(batch).ok);
+    ASSERT_TRUE(with.update(batch).ok);
+    if (update < 3) {
+      EXPECT_EQ(with.policy().mean, evaluated) << "update " << update;
+      EXPECT_EQ(told_without.policy().mean, best_theta) << "update " << update;
+    } else {
+      EXPECT_EQ(with.policy().mean, best_theta);  // a successful rollout returning more
+      EXPECT_EQ(with.elite_return(), best);
+    }
+    // W and the variances are the EM's either way.
+    EXPECT_EQ(with.policy().projection, told_without.policy().projection) << "update " << update;
+    EXPECT_EQ(with.policy().variance, told_without.policy().variance) << "update " << update;
+  }
+  // The option needs the elitist mean that prefers success.
+  PeppcerOptions bad = t.elitist_options;
+  bad.common.elite_from_evaluations = true;
+  EXPECT_THROW(Peppcer(phi, t.start, bad), std::invalid_argument);
 }
 
 // elite_miss_shrink: with the elitist mean on a successful elite, an update whose batch has no

@@ -53,6 +53,9 @@ struct LearnerSettings {
   // learner back to that best policy (counted, logged in events.log); peppcer, peppcer-diag, power and
   // power-adaptive-joint only (validate() refuses it for the others, which have no guard).
   double guard_fraction = 0.0;
+  // RewardWeightedOptions::guard_prefers_success: the guard ranks an evaluation the task called a
+  // success above every one it did not (needs guard_fraction > 0).
+  bool guard_prefers_success = false;
   // Learning rate of the exploration's size (1 = the paper's EM; learner/README.md): the same
   // learners as the guard.
   double exploration_rate = 1.0;
@@ -63,6 +66,9 @@ struct LearnerSettings {
   // RewardWeightedOptions::elitist_prefers_success: with elitist_mean, a rollout the task called a
   // success (its "success" metric) outranks every other and is the mean whatever its return.
   bool elitist_prefers_success = false;
+  // RewardWeightedOptions::elite_from_evaluations: with elitist_prefers_success, an evaluation the
+  // task called a success is an elite candidate like a rollout.
+  bool elite_from_evaluations = false;
   // RewardWeightedOptions::elite_miss_shrink (1 = off): with elitist_mean, an update whose batch has
   // no rollout within guard_fraction of the elite's return keeps the previous exploration × this.
   double elite_miss_shrink = 1.0;

@@ -54,6 +54,13 @@ class Learner {
     (void)now;
     return false;
   }
+  // The same, with whether the task called the evaluation a success (its "success" metric), for a
+  // guard that ranks a success above any return. What the session calls; by default the
+  // success is ignored, so a learner written against the two-argument form keeps working.
+  virtual bool observe_evaluation(double eval_return, bool task_success, bool now) {
+    (void)task_success;
+    return observe_evaluation(eval_return, now);
+  }
 
   // What the algorithm itself counts (name, count), beyond the session's counters: written into
   // the run's summary.json under "learner", so that a setting that acts only now and then can be

@@ -35,6 +35,15 @@ struct RewardWeightedOptions {
   // step (weights on rollouts whose average falls: balance is a narrow ridge) then costs one batch
   // instead of the rest of the run.
   double guard_fraction = 0.0;
+  // With guard_fraction > 0: the guard ranks an evaluation the task called a success above every
+  // one it did not, whatever their returns (within each class, by return as without it). So a
+  // successful evaluation is never rejected for a better-returning failure, and once one has
+  // been a success, one that is not is rejected (the next update starts from the success). Why:
+  // on the one-leg stand a mean policy that topples over sideways can lift the right sole 19 cm on
+  // the way down, and with nao.hold_mean_share = 1 it returned 0.056 against a stand's 0.015. The
+  // guard kept that fall as its record and rejected the stand at every later evaluation, and the
+  // run (seed 104) went back to the fall at its end.
+  bool guard_prefers_success = false;
   // Learning rate of the exploration's size, η in (0, 1] (1 = the paper's EM, which replaces it
   // with each update's estimate). Below 1, each joint's total exploration variance
   // v_j = ψ_j + Σ_k W_jk² moves only part of the way, geometrically: v_new = v_old^(1−η) v_EM^η,
@@ -72,6 +81,15 @@ struct RewardWeightedOptions {
   // bar, so the elite of the best return alone sat a few millimetres of head under the bar (7 of
   // 60 runs), and a success returning under the threshold made the mean wait for a later one.
   bool elitist_prefers_success = false;
+  // With elitist_prefers_success: an evaluation the task called a success (observe_evaluation with
+  // task_success) is an elite candidate like a rollout, ranked as they are (it is a run of Θ = M,
+  // the mean policy in force), so from the next update on the mean is that policy or a successful
+  // rollout that returned more. Nothing changes before the first success. Why: on the one-leg
+  // stand the EM's weighted average can be a success while no rollout of the batch is (seed 834:
+  // first at 100 rollouts); the elite was then a rollout returning elitist_min_return that had
+  // fallen (with nao.hold_mean_share = 1 a fall that lifts the sole on the way down returns more
+  // than a stand), and the mean went from the success to three falls in a row.
+  bool elite_from_evaluations = false;
   // With elitist_mean, once the mean is the elite (with elitist_prefers_success: a successful
   // elite): an update whose batch has no usable rollout returning at least guard_fraction × the
   // elite's return (a miss: every sample about the elite did much worse than it) does not take the
@@ -135,7 +153,8 @@ class RewardWeightedLearner : public Learner {
   Eigen::MatrixXd mean_theta() const override { return policy_.mean; }
   int rollouts_per_update() const override { return options_.rollouts_per_update; }
   std::uint64_t version() const override { return version_; }
-  bool observe_evaluation(double eval_return, bool now) override;
+  bool observe_evaluation(double eval_return, bool now) override { return observe_evaluation(eval_return, false, now); }
+  bool observe_evaluation(double eval_return, bool task_success, bool now) override;
   std::uint64_t guard_restores() const { return guard_restores_; }
   // Updates whose exploration elite_miss_shrink narrowed (a batch that missed the elite).
   std::uint64_t elite_misses() const { return elite_misses_; }
@@ -189,6 +208,7 @@ class RewardWeightedLearner : public Learner {
   bool at_best_ = false;
   bool restore_pending_ = false;
   double best_eval_return_ = 0.0;
+  bool best_eval_success_ = false;  // guard_prefers_success: the record is an evaluation the task called a success
   LatentPolicy best_policy_;
   EliteMemory best_memory_;
   std::uint64_t guard_restores_ = 0;
