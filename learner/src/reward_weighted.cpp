@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -10,6 +11,19 @@
 #include "lsps/rt/sampling.hpp"
 
 namespace lsps::learner {
+
+namespace {
+
+// The one ranking the elite and the guard share: a task success outranks a failure whatever the
+// returns (only where the option ranks by success; otherwise every `success` is false), and within
+// a class the higher return wins. `ties_win`: an equal return replaces the record (the guard, so a
+// re-measured record follows its latest evaluation); the elite keeps the first of equal returns.
+bool outranks(bool success, double value, bool record_success, double record_value, bool ties_win) {
+  if (success != record_success) return success;
+  return ties_win ? value >= record_value : value > record_value;
+}
+
+}  // namespace
 
 RewardWeightedLearner::RewardWeightedLearner(Eigen::MatrixXd features, LatentPolicy initial,
                                              RewardWeightedOptions options)
@@ -204,7 +218,7 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
     const bool rank_success = options_.elitist_prefers_success;
     for (const Rollout* r : valid) {
       const bool success = rank_success && r->task_success;
-      if (success != elite_success ? success : r->total_return() > elite_return) {
+      if (outranks(success, r->total_return(), elite_success, elite_return, /*ties_win=*/false)) {
         elite_return = r->total_return();
         elite_success = success;
         elite_theta = &r->theta;
@@ -277,7 +291,8 @@ void RewardWeightedLearner::restore_best() {
 bool RewardWeightedLearner::observe_evaluation(double eval_return, bool task_success, bool now) {
   if (!std::isfinite(eval_return)) return false;
   // A successful evaluation as the elite (the ranking of update(): a success first, then by return).
-  if (options_.elite_from_evaluations && task_success && (!elite_success_ || eval_return > elite_return_)) {
+  if (options_.elite_from_evaluations && task_success &&
+      outranks(true, eval_return, elite_success_, elite_return_, /*ties_win=*/false)) {
     elite_theta_ = policy_.mean;
     elite_return_ = eval_return;
     elite_success_ = true;
@@ -287,7 +302,7 @@ bool RewardWeightedLearner::observe_evaluation(double eval_return, bool task_suc
   const bool success = rank_success && task_success;
   // Against the record: a better class (a success over a failure) wins outright, a worse one
   // loses outright; within a class, by return.
-  const bool better = success != best_eval_success_ ? success : eval_return >= best_eval_return_;
+  const bool better = outranks(success, eval_return, best_eval_success_, best_eval_return_, /*ties_win=*/true);
   if (!has_best_ || better || at_best_) {
     has_best_ = true;
     at_best_ = true;
