@@ -71,7 +71,7 @@ def count_guard(run):
 
 def main():
     out, seeds = sys.argv[1], sys.argv[2:]
-    rows, firsts, ok_runs, final_ok, clean, runs = [], [], 0, 0, 0, []
+    firsts, ok_runs, final_ok, clean, runs = [], 0, 0, 0, []
     print("| seed | first success (rollouts) | head < 0.95 after | on the floor after | not-success after | final clearance cm | final head | best clearance cm | guard | meets issue |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for s in seeds:
