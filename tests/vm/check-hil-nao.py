@@ -4,15 +4,20 @@
   check-hil-nao.py OUT ROLLOUTS ITERATIONS
 
 1. The run completed and every reward is finite: the mean policy's evaluations in curve.csv are
-   finite, and each equals exp(a h + b rf - g lf - lambda_max) recomputed here from its logged
-   heights with the run's own settings.toml (nao.alpha, beta, gamma, right_foot_max_m; <= 0: the
-   task defaults 30, 50, 50 /m and 0.08 m; h clipped to nao.head_max_m, default 0.46 m; minus
-   nao.alpha_low x the head's depth below nao.head_low_m, if set; rf = (1 - s) x the mean of the
-   sole corners + s x the lowest corner, s = nao.right_foot_lowest_share, before its clip).
+   finite. Eq. 25 of one sensor set is R = exp(a h + b rf - g lf - lambda_max) with the run's own
+   settings.toml (nao.alpha, beta, gamma, right_foot_max_m; <= 0: the task defaults 30, 50, 50 /m
+   and 0.08 m; h clipped to nao.head_max_m, default 0.46 m; minus nao.alpha_low x the head's depth
+   below nao.head_low_m, if set; rf = (1 - s) x the mean of the sole corners + s x the lowest
+   corner, s = nao.right_foot_lowest_share, before its clip). With nao.hold_mean_share = 0 each
+   return equals R of its logged heights.
 2. The reward's inputs came over CAN: the sensor frames in candump's record are decoded here with
    bit arithmetic written from the README layout (not hal's codec); the first step's head height
    is the settled StandInit one (0.440..0.450 m), and every evaluation's logged head height, right
-   and left clearance is exactly (1 um codes) a set that went over the wire.
+   and left clearance is exactly (1 um codes) a set that went over the wire. Each evaluation's
+   return is recomputed from the wire alone, at the episode (counted from its reset frame, one set
+   per tick) that ended with those heights: (1 - k) R(its last set) + k x the mean of R over that
+   set and the nao.hold_s x rt.control_rate_hz sets before it (the ticks from the last action's to
+   the hold's end), k = nao.hold_mean_share.
 3. No frame lost, three independent counts (controller: summary.json "bus"; emulator: emu.json;
    the wire: candump.log), joint frames as in check-hil-arm.py plus the sensor channel: 4 sensor
    frames per plant step, one set taken per answered cycle, one reset frame per episode.
@@ -42,7 +47,10 @@ check(learner["episodes"] == episodes, f"learner episodes {learner['episodes']} 
 # --- 1. finite rewards, recomputed from the logged heights
 check(len(rows) == iterations + 1, f"{len(rows)} evaluations == iterations + 1")
 with open(out / "run" / "settings.toml", "rb") as f:
-    nao = tomllib.load(f)["nao"]
+    settings = tomllib.load(f)
+nao = settings["nao"]
+kappa = nao.get("hold_mean_share", 0.0)
+hold_steps = round(nao["hold_s"] * settings["rt"]["control_rate_hz"])
 a = nao["alpha"] if nao["alpha"] > 0 else 30.0
 b = nao["beta"] if nao["beta"] > 0 else 50.0
 g = nao["gamma"] if nao["gamma"] > 0 else 50.0
@@ -52,15 +60,22 @@ h_max = nao["head_max_m"] if nao.get("head_max_m", 0.0) > 0 else 0.46
 h_low = nao["head_low_m"] if nao.get("head_low_m", 0.0) > 0 else 0.0
 a_low = nao.get("alpha_low", 0.0)
 lam = a * h_max + b * rf_max
+
+
+def eq25(h, rf_mean, rf_low, lf):
+    rf = (1.0 - share) * rf_mean + share * max(rf_low, 0.0)
+    return math.exp(a * min(max(h, 0.0), h_max) - a_low * max(h_low - max(h, 0.0), 0.0)
+                    + b * min(max(rf, 0.0), rf_max) - g * max(lf, 0.0) - lam)
+
+
 for r in rows:
     ret = float(r["eval_return"])
-    h, rf_mean, rf_low, lf = (float(r[k]) for k in ("eval_head_height_m", "eval_right_foot_m",
-                                                    "eval_right_foot_min_m", "eval_left_foot_m"))
-    rf = (1.0 - share) * rf_mean + share * max(rf_low, 0.0)
-    expect = math.exp(a * min(max(h, 0.0), h_max) - a_low * max(h_low - max(h, 0.0), 0.0)
-                      + b * min(max(rf, 0.0), rf_max) - g * max(lf, 0.0) - lam)
-    check(math.isfinite(ret) and abs(ret - expect) <= 1e-8 * expect,
-          f"evaluation {r['iteration']}: return {ret:.6g} finite and == exp(...) of its heights {expect:.6g}")
+    check(math.isfinite(ret), f"evaluation {r['iteration']}: return {ret:.6g} finite")
+    if kappa == 0.0:
+        expect = eq25(*(float(r[k]) for k in ("eval_head_height_m", "eval_right_foot_m",
+                                              "eval_right_foot_min_m", "eval_left_foot_m")))
+        check(abs(ret - expect) <= 1e-8 * expect,
+              f"evaluation {r['iteration']}: return {ret:.6g} == eq. 25 of its heights {expect:.6g}")
 for key in ("batch_mean_return", "batch_max_return"):
     vals = [float(r[key]) for r in rows[1:]]
     check(all(math.isfinite(v) for v in vals), f"curve {key} finite in every iteration")
@@ -74,6 +89,7 @@ def s24(hexbytes):
 
 commands = replies = enables = resets = other = 0
 sensor_frames = []  # (k, seq, a, b) in wire order
+reset_at = []  # the number of sensor frames on the wire before each reset frame
 for frame in candump_frames(out / "candump.log"):
     if frame is None:
         other += 1
@@ -94,6 +110,7 @@ for frame in candump_frames(out / "candump.log"):
     elif ident == RESET_ID:
         ok = bytes.fromhex(data) == b"LSPSRSET"
         resets += ok
+        reset_at.append(len(sensor_frames))
     else:
         ok = False
     if not ok:
@@ -122,6 +139,34 @@ for r in rows:
                 zip(("eval_head_height_m", "eval_right_foot_m", "eval_left_foot_m"), codes))
     check(exact and codes in wire,
           f"evaluation {r['iteration']}: head {codes[0]} um, right {codes[1]} um, left {codes[2]} um are a set on the wire")
+
+# Each evaluation's return from the wire alone. After a reset frame, tick t of the episode reads
+# the t-th set (t = 0, 1, ...), so an episode ends at the set steps + hold_steps - 1 after its
+# reset, and the hold's window is that set and the hold_steps before it. The evaluation is the
+# episode that ends with its logged heights (a re-evaluated policy ends the same on this
+# deterministic plant, so there may be several; each must give its return).
+steps = round(nao["episode_s"] * settings["rt"]["control_rate_hz"])
+first_set_after_reset = [n // 4 for n in reset_at]
+ends = [r + steps + hold_steps - 1 for r, nxt in zip(first_set_after_reset, first_set_after_reset[1:] + [len(sets)])
+        if r + steps + hold_steps - 1 < nxt]
+check(len(ends) == len(reset_at) == learner["episodes"],
+      f"every episode's {steps + hold_steps} sets lie between its reset frame and the next ({len(ends)} of {len(reset_at)})")
+
+
+def from_wire(st):
+    return eq25(st["head"] * 1e-6, st["rf"] * 1e-6, st["rf_min"] * 1e-6, st["lf"] * 1e-6)
+
+
+for r in rows:
+    ret = float(r["eval_return"])
+    codes = tuple(round(float(r[k]) * 1e6) for k in ("eval_head_height_m", "eval_right_foot_m", "eval_left_foot_m"))
+    mine = [e for e in ends if (sets[e]["head"], sets[e]["rf"], sets[e]["lf"]) == codes]
+    expects = [(1.0 - kappa) * from_wire(sets[e]) + kappa * sum(from_wire(w) for w in sets[e - hold_steps:e + 1]) /
+               (hold_steps + 1) for e in mine]
+    check(len(mine) > 0 and all(abs(ret - x) <= 1e-8 * x for x in expects),
+          f"evaluation {r['iteration']}: return {ret:.6g} == (1 - {kappa:g}) R(end) + {kappa:g} x R's mean over the "
+          f"{hold_steps + 1} sets of the hold on the wire, at the {len(mine)} episode(s) ending so: "
+          f"{' '.join(f'{x:.6g}' for x in expects)}")
 
 # --- 3. no frame lost: the controller's counters
 cycles = bus.get("cycles", 0)

@@ -39,11 +39,10 @@ emu_ready_ms=$(( $(date +%s%3N) - emu_start_ms ))
 sleep 0.3
 
 start_ms=$(date +%s%3N)
-# nao.hold_mean_share=0: check-hil-nao.py recomputes each evaluation's eq. 25 from the heights it
-# ended with (and finds them on the wire); the preset's mean over the hold would need every hold
-# tick's set, and is checked tick by tick against the plant's sensors in tests/sim instead.
+# The preset's nao.hold_mean_share stays: check-hil-nao.py recomputes each evaluation's return from
+# the sensor sets of its hold as they went over the wire.
 "$lsps" train --config "$config" --backend can --set can.interface=vcan0 \
-        --set nao.episode_s="$episode_s" --set nao.hold_s=0.2 --set nao.hold_mean_share=0 \
+        --set nao.episode_s="$episode_s" --set nao.hold_s=0.2 \
         --set nao.filmstrip= --rollouts "$rollouts" \
         --iterations "$iterations" --out "$out/run" -q > "$out/train.log" 2>&1
 rc=$?
