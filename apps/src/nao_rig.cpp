@@ -47,6 +47,7 @@ sim::OneLegStandReward nao_reward(const Settings& s) {
   if (s.nao.head_low_m > 0.0) r.head_low_m = s.nao.head_low_m;
   r.alpha_low_per_m = s.nao.alpha_low;
   r.right_foot_lowest_share = s.nao.right_foot_lowest_share;
+  r.load_share_weight = s.nao.load_share_weight;
   return r;
 }
 

@@ -96,6 +96,8 @@ std::vector<Field> fields(Settings& s) {
       {"nao", "right_foot_lowest_share", &s.nao.right_foot_lowest_share,
        "share of the lowest right-sole corner in the reward's rf, in [0, 1] (0: the mean of the four corners)"},
       {"nao", "gamma", &s.nao.gamma, "reward weight of the left foot height (<= 0: task default)"},
+      {"nao", "load_share_weight", &s.nao.load_share_weight,
+       "reward term w (s_L - 1), s_L the left sole's share of both soles' force, w >= 0 (0: none)"},
       {"nao", "filmstrip", &s.nao.filmstrip, "PNG filmstrip of the final mean policy (\"\" = none)"},
       {"nao", "filmstrip_mode", &s.nao.filmstrip_mode, "headless | visualizer"},
       {"can", "interface", &s.can.interface, "SocketCAN interface"},
@@ -378,6 +380,8 @@ void validate(const Settings& s) {
   require(s.nao.head_low_m > 0.0 || s.nao.alpha_low == 0.0, "setting nao.alpha_low needs nao.head_low_m > 0");
   require(s.nao.right_foot_lowest_share >= 0.0 && s.nao.right_foot_lowest_share <= 1.0,
           "setting nao.right_foot_lowest_share must be in [0, 1]");
+  require(s.nao.load_share_weight >= 0.0 && s.nao.load_share_weight <= 1000.0,
+          "setting nao.load_share_weight must be in [0, 1000]");
   require_choice("nao.filmstrip_mode", s.nao.filmstrip_mode, "headless", "visualizer");
   require(s.can.first_node_id >= 1 && s.can.first_node_id <= 255, "setting can.first_node_id must be in 1..255");
   require(s.can.kp >= 0.0 && s.can.kd >= 0.0, "settings can.kp and can.kd must be >= 0");

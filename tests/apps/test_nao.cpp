@@ -257,6 +257,29 @@ TEST(NaoStand, TheHoldMeanShareReachesTheRunsTaskThroughTrainAndPlay) {
   fs::remove_all(base);
 }
 
+// nao.load_share_weight through lsps train and play: each logged reward is the offline runner's
+// with the same term (from the plant's sole forces), some differ from eq. 25 alone (the term acts
+// on the RT loop's task), and play reads the weight from the run's settings.toml.
+TEST(NaoStand, TheLoadShareWeightReachesTheRunsTaskThroughTrainAndPlay) {
+  const fs::path base = fresh_dir("load_share");
+  TrainOptions o = tiny_train(base);
+  o.settings.nao.load_share_weight = 5.0;
+  const RunSummary run = train(o);
+  ASSERT_TRUE(run.finished);
+  EXPECT_EQ(run.rt.rt_heap_allocations, 0u);
+  const RolloutLogScan scan = scan_rollout_log(base / "rollouts.lsrl");
+  ASSERT_EQ(scan.episodes.size(), 5u);
+  lsps::sim::OneLegStandSettings ols;
+  ols.steps = 30;
+  ols.features = 4;
+  ols.reward.load_share_weight = 5.0;
+  lsps::sim::OneLegStandRunner with_term(ols), without = tiny_runner(0, 0.0);
+  EXPECT_GT(expect_rewards_of(scan, with_term, without), 0) << "the term changed no reward: the test would pass without it";
+  EXPECT_EQ(load_settings_file(base / "settings.toml").nao.load_share_weight, 5.0);
+  expect_play_repeats_the_last_episode(base, scan);
+  fs::remove_all(base);
+}
+
 // policy.initial_synergy = "lateral-sway" reaches the samples of `lsps train`: with the synergy's
 // column 10× the noise's σ, the first batch's Θ in the four roll joints lies along kLateralSway
 // (without it those four would spread over all their directions about equally).

@@ -392,6 +392,22 @@ TEST(Settings, TheHoldMeanShareSettingIsChecked) {
   EXPECT_EQ(parse_settings(to_toml(s), "settings.toml").nao.hold_mean_share, 0.5);
 }
 
+// nao.load_share_weight: off by default, negative, non-finite or absurd refused, reaches the task's
+// reward, written and read back.
+TEST(Settings, TheLoadShareWeightSettingIsChecked) {
+  Settings s;
+  EXPECT_EQ(s.nao.load_share_weight, 0.0);
+  for (const char* bad : {"nao.load_share_weight=-1", "nao.load_share_weight=nan", "nao.load_share_weight=inf",
+                          "nao.load_share_weight=1e6"}) {
+    Settings b = s;
+    apply_override(b, bad);
+    EXPECT_NE(error_of([&] { validate(b); }).find("nao.load_share_weight must be in [0, 1000]"), std::string::npos) << bad;
+  }
+  apply_override(s, "nao.load_share_weight=5");
+  validate(s);
+  EXPECT_EQ(parse_settings(to_toml(s), "settings.toml").nao.load_share_weight, 5.0);
+}
+
 TEST(Settings, TheInitialSynergySettingIsChecked) {
   Settings s;
   EXPECT_EQ(s.policy.initial_synergy, "none");

@@ -71,6 +71,45 @@ TEST(OneLegStandReward, TheLowestCornerShareMakesATiltedSolePayLess) {
   EXPECT_DOUBLE_EQ(blended.right_foot_m(pressed), 0.005);
 }
 
+// load_share_weight w: R = eq. 25 × exp(w (s_L − 1)) in closed form, s_L = F_L / (F_L + F_R); a
+// one-leg stand on the left foot (F_R = 0) scores exactly as eq. 25; both feet off the floor counts
+// as s_L = 0; a non-finite force is NaN (rejected) only when the term is on; w = 0 ignores forces.
+TEST(OneLegStandReward, TheLoadShareTermSeesTheWeightShiftAndLeavesAOneLegStandAsEq25) {
+  OneLegStandReward eq25;
+  eq25.right_foot_max_m = 0.12;
+  OneLegStandReward loaded = eq25;
+  loaded.load_share_weight = 5.0;
+  NaoSensors both;  // both feet down, 30 N on the left, 10 N on the right
+  both.head_height_m = 0.44;
+  both.left_sole_force_N = 30.0;
+  both.right_sole_force_N = 10.0;
+  EXPECT_DOUBLE_EQ(OneLegStandReward::left_load_share(both), 0.75);
+  const double at_eq25 = std::exp(30.0 * (0.44 - 0.46) - 50.0 * 0.12);
+  EXPECT_NEAR(eq25(both), at_eq25, 1e-15);
+  EXPECT_NEAR(loaded(both), at_eq25 * std::exp(5.0 * (0.75 - 1.0)), 1e-15);
+  NaoSensors over_left = both;  // the weight shifted further over the left foot pays more
+  over_left.left_sole_force_N = 38.0;
+  over_left.right_sole_force_N = 2.0;
+  EXPECT_GT(loaded(over_left), loaded(both));
+  EXPECT_EQ(eq25(over_left), eq25(both));  // eq. 25 does not see the shift
+  NaoSensors stand = both;  // the right foot 6 cm up: all the load on the left sole
+  stand.right_foot_height_m = stand.right_foot_mean_height_m = 0.06;
+  stand.left_sole_force_N = 40.0;
+  stand.right_sole_force_N = 0.0;
+  EXPECT_EQ(loaded(stand), eq25(stand));
+  NaoSensors airborne = both;
+  airborne.left_sole_force_N = airborne.right_sole_force_N = 0.0;
+  EXPECT_EQ(OneLegStandReward::left_load_share(airborne), 0.0);
+  EXPECT_NEAR(loaded(airborne), eq25(airborne) * std::exp(-5.0), 1e-18);
+  NaoSensors broken = both;
+  broken.right_sole_force_N = std::nan("");
+  EXPECT_TRUE(std::isnan(loaded(broken)));
+  EXPECT_EQ(eq25(broken), eq25(both));
+  loaded.load_share_weight = 1000.0;  // R stays in [0, 1] however large w is
+  EXPECT_GE(loaded(both), 0.0);
+  EXPECT_LE(loaded(stand), 1.0);
+}
+
 TEST(OneLegStandRunner, ZeroPolicyStandsStill) {
   OneLegStandRunner runner;
   NaoTheta theta = NaoTheta::Zero(kNaoJoints, runner.settings().features);
@@ -173,6 +212,29 @@ TEST(OneLegStandRunner, TheHoldMeanShareAveragesTheRewardOverTheHold) {
                  return bad;
                }()),
                std::invalid_argument);
+}
+
+// The load term through the runner, from the plant's own sole forces: the reward at the episode's
+// end is eq. 25 of that tick's sensors times exp(w (F_L / (F_L + F_R) − 1)), computed here from the
+// forces; at StandInit each sole carries about half of the weight (so the term is about e^(-w/2)).
+TEST(OneLegStandRunner, TheLoadShareTermUsesThePlantsSoleForces) {
+  OneLegStandSettings s;
+  s.steps = 30;
+  s.features = 4;
+  s.reward.load_share_weight = 5.0;
+  OneLegStandRunner runner(s);
+  NaoSensors last{};
+  runner.set_observer([&](int, const NaoPlant& p) { last = p.sensors(); });
+  OneLegStandReward eq25 = s.reward;
+  eq25.load_share_weight = 0.0;
+  const OneLegStandResult r = runner.run(NaoTheta::Zero(kNaoJoints, s.features));
+  const double total_N = last.left_sole_force_N + last.right_sole_force_N;
+  ASSERT_GT(total_N, 0.0);
+  const double share = last.left_sole_force_N / total_N;
+  EXPECT_GT(share, 0.35);
+  EXPECT_LT(share, 0.65);
+  EXPECT_NEAR(r.reward, eq25(last) * std::exp(5.0 * (share - 1.0)), 1e-12 * r.reward);
+  EXPECT_LT(r.reward, 0.5 * eq25(last));  // the term acted
 }
 
 TEST(OneLegStandPool, TwoWorkersGiveTheSameResultsAsOneRunner) {

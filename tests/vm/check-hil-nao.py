@@ -8,8 +8,9 @@
    settings.toml (nao.alpha, beta, gamma, right_foot_max_m; <= 0: the task defaults 30, 50, 50 /m
    and 0.08 m; h clipped to nao.head_max_m, default 0.46 m; minus nao.alpha_low x the head's depth
    below nao.head_low_m, if set; rf = (1 - s) x the mean of the sole corners + s x the lowest
-   corner, s = nao.right_foot_lowest_share, before its clip). With nao.hold_mean_share = 0 each
-   return equals R of its logged heights.
+   corner, s = nao.right_foot_lowest_share, before its clip), times exp(w (s_L - 1)) with
+   w = nao.load_share_weight and s_L the left sole's share of both soles' force (0 if neither
+   touches). With nao.hold_mean_share = 0 and w = 0 each return equals R of its logged heights.
 2. The reward's inputs came over CAN: the sensor frames in candump's record are decoded here with
    bit arithmetic written from the README layout (not hal's codec); the first step's head height
    is the settled StandInit one (0.440..0.450 m), and every evaluation's logged head height, right
@@ -59,19 +60,24 @@ share = nao.get("right_foot_lowest_share", 0.0)
 h_max = nao["head_max_m"] if nao.get("head_max_m", 0.0) > 0 else 0.46
 h_low = nao["head_low_m"] if nao.get("head_low_m", 0.0) > 0 else 0.0
 a_low = nao.get("alpha_low", 0.0)
+load_w = nao.get("load_share_weight", 0.0)
 lam = a * h_max + b * rf_max
 
 
-def eq25(h, rf_mean, rf_low, lf):
+def eq25(h, rf_mean, rf_low, lf, left_N=0.0, right_N=0.0):
     rf = (1.0 - share) * rf_mean + share * max(rf_low, 0.0)
+    load = 0.0
+    if load_w != 0.0:
+        total = left_N + right_N
+        load = load_w * ((min(max(left_N / total, 0.0), 1.0) if total > 0.0 else 0.0) - 1.0)
     return math.exp(a * min(max(h, 0.0), h_max) - a_low * max(h_low - max(h, 0.0), 0.0)
-                    + b * min(max(rf, 0.0), rf_max) - g * max(lf, 0.0) - lam)
+                    + b * min(max(rf, 0.0), rf_max) - g * max(lf, 0.0) - lam) * math.exp(load)
 
 
 for r in rows:
     ret = float(r["eval_return"])
     check(math.isfinite(ret), f"evaluation {r['iteration']}: return {ret:.6g} finite")
-    if kappa == 0.0:
+    if kappa == 0.0 and load_w == 0.0:
         expect = eq25(*(float(r[k]) for k in ("eval_head_height_m", "eval_right_foot_m",
                                               "eval_right_foot_min_m", "eval_left_foot_m")))
         check(abs(ret - expect) <= 1e-8 * expect,
@@ -123,13 +129,15 @@ for i in range(0, len(sensor_frames) - 3, 4):
         bad_sets += 1
         continue
     sets.append({"seq": group[0][1], "head": group[0][2], "com": group[0][3], "rf": group[1][2],
-                 "rf_min": group[1][3], "lf": group[2][2], "lf_min": group[2][3]})
+                 "rf_min": group[1][3], "lf": group[2][2], "lf_min": group[2][3],
+                 "right_mN": group[3][2], "left_mN": group[3][3]})
 check(len(sensor_frames) % 4 == 0 and bad_sets == 0,
       f"sensor frames come in sets of 4 (ids 0x100..0x103, one seq): {len(sensor_frames)} frames, {bad_sets} bad sets")
 gaps = sum(1 for a, b in zip(sets, sets[1:]) if b["seq"] != (a["seq"] + 1) % 256)
 check(gaps == 0, f"sensor seq increments by one per step on the wire ({gaps} gaps)")
-finite = all(s["head"] is not None and s["rf"] is not None and s["lf"] is not None for s in sets)
-check(finite, "every head / sole height on the wire is finite (no NaN code)")
+finite = all(s["head"] is not None and s["rf"] is not None and s["lf"] is not None and s["rf_min"] is not None
+             and (load_w == 0.0 or (s["left_mN"] is not None and s["right_mN"] is not None)) for s in sets)
+check(finite, "every head / sole height (and sole force, with the load term) on the wire is finite (no NaN code)")
 head0 = sets[0]["head"] * 1e-6 if sets else float("nan")
 check(0.440 <= head0 <= 0.450, f"first step's head height over CAN {head0:.6f} m is the settled StandInit one (0.440..0.450)")
 wire = {(s["head"], s["rf"], s["lf"]) for s in sets if finite}
@@ -154,13 +162,14 @@ check(len(ends) == len(reset_at) == learner["episodes"],
 
 
 def from_wire(st):
-    return eq25(st["head"] * 1e-6, st["rf"] * 1e-6, st["rf_min"] * 1e-6, st["lf"] * 1e-6)
+    return eq25(st["head"] * 1e-6, st["rf"] * 1e-6, st["rf_min"] * 1e-6, st["lf"] * 1e-6,
+                st["left_mN"] * 1e-3, st["right_mN"] * 1e-3)
 
 
 for r in rows:
     ret = float(r["eval_return"])
     codes = tuple(round(float(r[k]) * 1e6) for k in ("eval_head_height_m", "eval_right_foot_m", "eval_left_foot_m"))
-    mine = [e for e in ends if (sets[e]["head"], sets[e]["rf"], sets[e]["lf"]) == codes]
+    mine = [e for e in ends if (sets[e]["head"], sets[e]["rf"], sets[e]["lf"]) == codes] if finite else []
     expects = [(1.0 - kappa) * from_wire(sets[e]) + kappa * sum(from_wire(w) for w in sets[e - hold_steps:e + 1]) /
                (hold_steps + 1) for e in mine]
     check(len(mine) > 0 and all(abs(ret - x) <= 1e-8 * x for x in expects),

@@ -34,7 +34,15 @@ double OneLegStandReward::right_foot_m(const NaoSensors& s) const noexcept {
 }
 
 double OneLegStandReward::operator()(const NaoSensors& s) const noexcept {
-  return (*this)(s.head_height_m, right_foot_m(s), left_foot_clearance_m(s));
+  const double r = (*this)(s.head_height_m, right_foot_m(s), left_foot_clearance_m(s));
+  if (load_share_weight == 0.0) return r;
+  return r * std::exp(load_share_weight * (left_load_share(s) - 1.0));  // NaN forces: NaN, rejected
+}
+
+double OneLegStandReward::left_load_share(const NaoSensors& s) noexcept {
+  if (!std::isfinite(s.left_sole_force_N) || !std::isfinite(s.right_sole_force_N)) return std::nan("");
+  const double total_N = s.left_sole_force_N + s.right_sole_force_N;
+  return total_N > 0.0 ? std::clamp(s.left_sole_force_N / total_N, 0.0, 1.0) : 0.0;
 }
 
 namespace {

@@ -128,6 +128,7 @@ struct NaoSettings {
   double head_low_m = 0.0;  // below this head height the reward's head term is steeper (<= 0: none)
   double alpha_low = 0.0;   // the extra weight per metre below head_low_m (>= 0)
   double right_foot_lowest_share = 0.0;  // share of the lowest sole corner in the reward's rf (0: mean of corners)
+  double load_share_weight = 0.0;  // w of the reward's term w (s_L - 1), s_L the left sole's load share (0: none)
   std::string filmstrip = "";  // "": none; else a PNG written after training (mean policy)
   std::string filmstrip_mode = "headless";  // headless (gnuplot stick figures) | visualizer (Simbody, Xvfb)
 };

@@ -48,10 +48,19 @@ struct OneLegStandReward {
   // not pay.
   double head_low_m = 0.0;
   double alpha_low_per_m = 0.0;
+  // A term w·(s_L − 1) in the exponent, s_L = the left sole's share of both soles' normal force
+  // (the NAO's FSRs; 0 when neither sole touches), 0 (the default): none. Why: eq. 25 is flat while
+  // the right foot is down — moving the weight over the left foot, which a one-leg stand has to do
+  // first, changes no height — and this term sees that shift. It is 0 wherever the right sole
+  // carries nothing, so every one-leg stand scores as under eq. 25, and R stays <= 1.
+  double load_share_weight = 0.0;
 
   double lambda_max() const { return alpha_per_m * head_max_m + beta_per_m * right_foot_max_m; }
   // The right-foot height the reward uses (before the clip to right_foot_max_m).
   double right_foot_m(const NaoSensors& s) const noexcept;
+  // s_L of the load term: left / (left + right) sole force, clipped to [0, 1]; 0 if the sum is not
+  // positive (both feet off the floor). Non-finite forces give NaN.
+  static double left_load_share(const NaoSensors& s) noexcept;
   // Non-finite inputs give NaN (the caller counts and rejects the episode).
   double operator()(double head_m, double right_foot_m, double left_foot_m) const noexcept;
   double operator()(const NaoSensors& s) const noexcept;
