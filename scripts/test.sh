@@ -23,6 +23,7 @@ cmake --preset release >/dev/null
 cmake --build --preset release -j"$jobs"
 ctest --preset release -j"$jobs" -L 'release|vm'
 prefix=$(mktemp -d)
+trap 'rm -rf "$prefix"' EXIT  # the install tree serves only the consumer checks below
 cmake --install build/release --prefix "$prefix" >/dev/null
 rm -rf build/consumer
 cmake -S tests/consumer -B build/consumer -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
