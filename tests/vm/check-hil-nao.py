@@ -141,10 +141,17 @@ check(finite, "every head / sole height (and sole force, with the load term) on 
 head0 = sets[0]["head"] * 1e-6 if sets else float("nan")
 check(0.440 <= head0 <= 0.450, f"first step's head height over CAN {head0:.6f} m is the settled StandInit one (0.440..0.450)")
 wire = {(s["head"], s["rf"], s["lf"]) for s in sets if finite}
+LOGGED_HEIGHTS = ("eval_head_height_m", "eval_right_foot_m", "eval_left_foot_m")
+
+
+def logged_codes(row):
+    # An evaluation's logged head / right / left heights as the 1 um codes of a set on the wire.
+    return tuple(round(float(row[k]) * 1e6) for k in LOGGED_HEIGHTS)
+
+
 for r in rows:
-    codes = tuple(round(float(r[k]) * 1e6) for k in ("eval_head_height_m", "eval_right_foot_m", "eval_left_foot_m"))
-    exact = all(abs(float(r[k]) - c * 1e-6) < 1e-12 for k, c in
-                zip(("eval_head_height_m", "eval_right_foot_m", "eval_left_foot_m"), codes))
+    codes = logged_codes(r)
+    exact = all(abs(float(r[k]) - c * 1e-6) < 1e-12 for k, c in zip(LOGGED_HEIGHTS, codes))
     check(exact and codes in wire,
           f"evaluation {r['iteration']}: head {codes[0]} um, right {codes[1]} um, left {codes[2]} um are a set on the wire")
 
@@ -168,7 +175,7 @@ def from_wire(st):
 
 for r in rows:
     ret = float(r["eval_return"])
-    codes = tuple(round(float(r[k]) * 1e6) for k in ("eval_head_height_m", "eval_right_foot_m", "eval_left_foot_m"))
+    codes = logged_codes(r)
     mine = [e for e in ends if (sets[e]["head"], sets[e]["rf"], sets[e]["lf"]) == codes] if finite else []
     expects = [(1.0 - kappa) * from_wire(sets[e]) + kappa * sum(from_wire(w) for w in sets[e - hold_steps:e + 1]) /
                (hold_steps + 1) for e in mine]
