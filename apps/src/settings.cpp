@@ -36,6 +36,8 @@ std::vector<Field> fields(Settings& s) {
       {"run", "seed", &s.run.seed, "random seed (sampling, W initialisation)"},
       {"run", "output", &s.run.output, "run folder"},
       {"run", "evaluate", &s.run.evaluate, "noise-free mean episode after every update"},
+      {"run", "sample_after_evaluation", &s.run.sample_after_evaluation,
+       "a round's samples wait for its evaluation: with the guard, a rejected policy's round samples around the best evaluated policy (needs run.evaluate)"},
       {"policy", "latent", &s.policy.latent, "latent dimensions N"},
       {"policy", "features", &s.policy.features, "features P"},
       {"policy", "feature_width", &s.policy.feature_width, "Gaussian width in phase units (<= 0: spacing)"},
@@ -277,6 +279,8 @@ void validate(const Settings& s) {
   require(s.run.iterations >= 1, "setting run.iterations must be >= 1");
   require(s.run.rollouts_per_iteration >= 2, "setting run.rollouts_per_iteration must be >= 2");
   require(!s.run.output.empty(), "setting run.output must name a folder");
+  require(s.run.evaluate || !s.run.sample_after_evaluation,
+          "setting run.sample_after_evaluation needs run.evaluate = true (the samples wait for an evaluation)");
   require(s.policy.latent >= 1 && s.policy.latent <= 12, "setting policy.latent must be in 1..12");
   require(s.policy.features >= 2 && s.policy.features <= 32, "setting policy.features must be in 2..32");
   require(std::isfinite(s.policy.feature_width), "setting policy.feature_width must be finite");

@@ -47,6 +47,8 @@ run::RunOptions run_options(const Settings& s, const TrainOptions& opt, bool res
   ro.resume = resuming;
   ro.iterations = s.run.iterations;
   ro.evaluate = s.run.evaluate;
+  ro.sample_order = s.run.sample_after_evaluation ? learner::SampleOrder::kAfterEvaluation
+                                                  : learner::SampleOrder::kWithEvaluation;
   ro.seed = static_cast<std::uint64_t>(s.run.seed);
   ro.settings_text = to_toml(s);
   ro.task_name = s.run.task;

@@ -17,10 +17,11 @@ bool same_theta(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 }  // namespace
 
 LearningSession::LearningSession(std::unique_ptr<Learner> l, int iterations, bool evaluate,
-                                 std::uint64_t seed)
+                                 std::uint64_t seed, SampleOrder order)
     : learner_(std::move(l)),
       iterations_(iterations),
       evaluate_(evaluate),
+      order_(order),
       batch_size_(learner_->rollouts_per_update()),
       rng_(seed),
       eval_needed_(evaluate) {
@@ -57,6 +58,7 @@ bool LearningSession::propose_evaluation(EpisodeParams& out) {
 
 bool LearningSession::propose_sample(EpisodeParams& out) {
   if (round_ >= iterations_) return false;
+  if (order_ == SampleOrder::kAfterEvaluation && (eval_needed_ || eval_outstanding_)) return false;
   if (static_cast<int>(batch_.size() + outstanding_samples_.size()) >= batch_size_) return false;
   const Result r = learner_->propose(rng_, out);
   if (!r) throw std::runtime_error("the learner could not propose an episode: " + r.error);
@@ -123,20 +125,26 @@ LearningSession::Event LearningSession::accept(LoggedEpisode& e) {
       p.best_return = best_return_;
       p.wall_s = e.wall_s;
       // The guard: after the last update the learner goes back at once and the restored policy is
-      // evaluated again, so that the run's result is the policy it ends with (policy.lsps); before
-      // that the next update starts from the best policy (the batch proposed with this evaluation
-      // keeps coming from the rejected one, however far sampling ran ahead, so runs and resumes stay
-      // bit-exact). The curve keeps the rejected policy's evaluation: it is a measurement.
+      // evaluated again, so that the run's result is the policy it ends with (policy.lsps). Before
+      // that, with samples alongside the evaluation, the next update starts from the best policy
+      // (the batch proposed with this evaluation keeps coming from the rejected one, however far
+      // sampling ran ahead, so runs and resumes stay bit-exact); with samples after it, the learner
+      // goes back at once and this round's batch is sampled around the best policy (whose
+      // evaluation is already known, so it is not run again). The curve keeps the rejected
+      // policy's evaluation: it is a measurement.
       const bool last = round_ >= iterations_;
-      if (usable && learner_->observe_evaluation(p.eval_return, e.task_success, last)) {
+      const bool now = last || order_ == SampleOrder::kAfterEvaluation;
+      if (usable && learner_->observe_evaluation(p.eval_return, e.task_success, now)) {
         ++counters_.guard_rejections;
         ev.guard_rejected = true;
-        ev.guard_restored = last;
+        ev.guard_restored = now;
         ev.message = "guard: the mean policy of update " + std::to_string(round_) + " (episode " +
                      std::to_string(e.episode_id) + ") returned " + std::to_string(p.eval_return);
         for (const auto& [name, value] : e.metrics) ev.message += " " + name + "=" + std::to_string(value);
-        ev.message += last ? "; back to the best evaluated policy (version " + std::to_string(learner_->version()) + ")"
-                           : "; rejected: the next update starts from the best evaluated policy";
+        const std::string back = "; back to the best evaluated policy (version " + std::to_string(learner_->version()) + ")";
+        ev.message += last  ? back
+                      : now ? back + ", which this round's samples come from"
+                            : "; rejected: the next update starts from the best evaluated policy";
         if (last) eval_needed_ = true;
       }
     }

@@ -184,7 +184,7 @@ Run::Run(Rig& rig, std::unique_ptr<learner::Learner> learner, const RunOptions& 
   }
   try {
     s.session = std::make_unique<learner::LearningSession>(std::move(learner), options.iterations, options.evaluate,
-                                                           options.seed);
+                                                           options.seed, options.sample_order);
   } catch (const std::exception& e) {
     throw RunError(ErrorKind::kSettings, std::string("cannot build the learning session: ") + e.what());
   }

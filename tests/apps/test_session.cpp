@@ -69,9 +69,10 @@ LoggedEpisode simulate(const EpisodeParams& ep, const TaskShape& shape, bool nan
   return e;
 }
 
-LearningSession make_session(const Settings& s, const TaskShape& shape) {
+LearningSession make_session(const Settings& s, const TaskShape& shape,
+                             SampleOrder order = SampleOrder::kWithEvaluation) {
   return LearningSession(make_learner(s, shape), s.run.iterations, s.run.evaluate,
-                         static_cast<std::uint64_t>(s.run.seed));
+                         static_cast<std::uint64_t>(s.run.seed), order);
 }
 
 // Runs `session` live to the end: propose everything that can be decided, run the oldest, repeat.
@@ -338,6 +339,84 @@ TEST(LearningSession, TheGuardEndsTheRunOnTheBestEvaluatedPolicyAndReplaysExactl
     ASSERT_EQ(episodes.size(), log.size());
     EXPECT_EQ(resumed.learner().mean_theta(), reference.learner().mean_theta());
     EXPECT_EQ(resumed.counters().guard_rejections, rejections);
+    expect_same_history(reference, resumed);
+  }
+}
+
+// SampleOrder::kAfterEvaluation: no sample of a round is proposed before the round's evaluation is
+// in, and a round whose policy the guard rejects is sampled around the best evaluated policy (a
+// new version, the learner went back at once). Each round's samples carry the version its
+// evaluation left (from the log), and after a rejection the learner's mean is the best
+// evaluation's Θ (from the log). The order replays exactly, and it changes the run (else this test
+// would prove nothing). tests/apps/test_train.cpp checks each sample's Θ against the policy files.
+TEST(LearningSession, SamplesAfterTheEvaluationComeFromTheBestPolicyAfterARejectionAndReplayExactly) {
+  Settings s = small_arm("peppcer");
+  s.run.iterations = 12;
+  s.policy.initial_variance = 0.2;  // large steps: some updates make the mean policy worse
+  s.learner.guard_fraction = 1.0;   // every evaluation below the best so far is rejected
+  const TaskShape shape = task_shape(s);
+  LearningSession reference = make_session(s, shape, SampleOrder::kAfterEvaluation);
+  std::vector<LoggedEpisode> log;
+  run_live(reference, shape, log);
+  ASSERT_TRUE(reference.done());
+  ASSERT_GT(reference.counters().guard_rejections, 1u);
+  double best = -1e300;
+  std::uint64_t expected_version = 0;
+  int rejected_rounds = 0, samples_checked = 0;
+  bool after_evaluation = false;
+  for (const LoggedEpisode& e : log) {
+    if (e.kind == EpisodeKind::kEvaluation) {
+      after_evaluation = true;
+      const bool rejected = e.total_return() < best;
+      if (!rejected) best = e.total_return();
+      expected_version = rejected ? e.policy_version + 1 : e.policy_version;
+      rejected_rounds += rejected && static_cast<int>(e.iteration) < s.run.iterations;
+      continue;
+    }
+    ASSERT_TRUE(after_evaluation) << "sample " << e.episode_id << " before its round's evaluation";
+    EXPECT_EQ(e.policy_version, expected_version) << "sample " << e.episode_id;
+    ++samples_checked;
+  }
+  EXPECT_GT(rejected_rounds, 0);
+  EXPECT_EQ(samples_checked, s.run.iterations * s.run.rollouts_per_iteration);
+  // The samples of a rejected round come from the policy the learner went back to: its mean is
+  // the best evaluation's Θ. The learner's memory of earlier versions is not in the log, so this
+  // is checked on a second session driven to the same point: after each rejected evaluation,
+  // mean_theta() is the best Θ.
+  {
+    LearningSession probe = make_session(s, shape, SampleOrder::kAfterEvaluation);
+    double probe_best = -1e300;
+    Eigen::MatrixXd probe_best_theta;
+    int restores_seen = 0;
+    for (LoggedEpisode e : log) {
+      const LearningSession::Event ev = probe.replay(e);
+      if (e.kind != EpisodeKind::kEvaluation) continue;
+      if (ev.guard_rejected) {
+        EXPECT_TRUE(ev.guard_restored);
+        EXPECT_EQ(probe.learner().mean_theta(), probe_best_theta) << "episode " << e.episode_id;
+        ++restores_seen;
+      } else if (e.total_return() >= probe_best) {
+        probe_best = e.total_return();
+        probe_best_theta = e.theta;
+      }
+    }
+    EXPECT_EQ(static_cast<std::uint64_t>(restores_seen), reference.counters().guard_rejections);
+  }
+  // Alongside the evaluation (the default), the same seed runs differently after the first rejection.
+  LearningSession alongside = make_session(s, shape);
+  std::vector<LoggedEpisode> log_alongside;
+  run_live(alongside, shape, log_alongside);
+  EXPECT_NE(alongside.learner().mean_theta(), reference.learner().mean_theta());
+  // A replay of a prefix, then live, rebuilds the run exactly.
+  for (std::size_t cut : {std::size_t{1}, log.size() / 3, log.size() / 2, log.size() - 1}) {
+    SCOPED_TRACE("cut after " + std::to_string(cut) + " episodes");
+    LearningSession resumed = make_session(s, shape, SampleOrder::kAfterEvaluation);
+    std::vector<LoggedEpisode> episodes(log.begin(), log.begin() + static_cast<std::ptrdiff_t>(cut));
+    for (LoggedEpisode e : episodes) ASSERT_NO_THROW(resumed.replay(e));
+    run_live(resumed, shape, episodes);
+    ASSERT_EQ(episodes.size(), log.size());
+    EXPECT_EQ(resumed.learner().mean_theta(), reference.learner().mean_theta());
+    EXPECT_EQ(resumed.counters().guard_rejections, reference.counters().guard_rejections);
     expect_same_history(reference, resumed);
   }
 }

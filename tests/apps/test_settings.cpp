@@ -408,6 +408,17 @@ TEST(Settings, TheLoadShareWeightSettingIsChecked) {
   EXPECT_EQ(parse_settings(to_toml(s), "settings.toml").nao.load_share_weight, 5.0);
 }
 
+TEST(Settings, TheSampleAfterEvaluationSettingIsChecked) {
+  Settings s;
+  EXPECT_FALSE(s.run.sample_after_evaluation);
+  apply_override(s, "run.sample_after_evaluation=true");
+  validate(s);
+  EXPECT_TRUE(parse_settings(to_toml(s), "settings.toml").run.sample_after_evaluation);
+  apply_override(s, "run.evaluate=false");
+  EXPECT_NE(error_of([&] { validate(s); }).find("run.sample_after_evaluation needs run.evaluate = true"),
+            std::string::npos);
+}
+
 TEST(Settings, TheInitialSynergySettingIsChecked) {
   Settings s;
   EXPECT_EQ(s.policy.initial_synergy, "none");

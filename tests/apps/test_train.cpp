@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 #include <atomic>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -243,6 +244,69 @@ TEST(Train, AGuardRejectionIsLoggedCountedAndTheRunEndsOnTheSavedPolicy) {
   ASSERT_GE(rows.size(), 2u);
   EXPECT_EQ(rows[0][2], "policy_version");
   EXPECT_EQ(std::stoull(rows.back()[2]), p.version);
+}
+
+TEST(Train, WithSamplesAfterTheEvaluationARejectedRoundIsSampledAroundTheBestPolicy) {
+  // run.sample_after_evaluation with the guard test's small arm: a round whose evaluation is worse
+  // than the best so far (guard_fraction = 1) is sampled around the best evaluated policy. Checked
+  // from the run folder alone: every sample's Θ is M + W Zᵀ + E of the policy file of its version
+  // (its logged Z and E), that version is the one its round's evaluation left, and after a
+  // rejection that file's M is the best evaluation's Θ.
+  const fs::path dir = fresh_dir("sample_after_eval");
+  TrainOptions o;
+  o.settings = arm_settings(dir);
+  o.settings.run.rollouts_per_iteration = 8;
+  o.settings.run.seed = 42;
+  o.settings.arm.joints = 6;
+  o.settings.arm.steps = 20;
+  o.settings.policy.features = 5;
+  o.settings.policy.latent = 2;
+  o.settings.learner.transform = "none";
+  o.settings.policy.initial_variance = 0.2;
+  o.settings.learner.guard_fraction = 1.0;
+  o.settings.run.sample_after_evaluation = true;
+  o.quiet = true;
+  const RunSummary sum = train(o);
+  ASSERT_TRUE(sum.finished);
+  EXPECT_GT(sum.counters.guard_rejections, 0u);
+  const RolloutLogScan scan = scan_rollout_log(dir / "rollouts.lsrl");
+  ASSERT_TRUE(scan.damaged.empty());
+  std::map<std::uint64_t, PolicyFile> files;
+  auto policy_of = [&](std::uint64_t v) -> const PolicyFile& {
+    auto it = files.find(v);
+    if (it == files.end()) it = files.emplace(v, read_policy_file(policy_path(dir, v))).first;
+    return it->second;
+  };
+  double best = -1e300;
+  Eigen::MatrixXd best_theta;
+  std::uint64_t round_version = 0;
+  bool round_rejected = false, seen_evaluation = false;
+  int samples = 0, samples_after_rejection = 0;
+  for (const LoggedEpisode& e : scan.episodes) {
+    if (e.kind == EpisodeKind::kEvaluation) {
+      seen_evaluation = true;
+      round_rejected = e.total_return() < best;
+      if (!round_rejected) {
+        best = e.total_return();
+        best_theta = e.theta;
+      }
+      round_version = round_rejected ? e.policy_version + 1 : e.policy_version;
+      continue;
+    }
+    ASSERT_TRUE(seen_evaluation);
+    ++samples;
+    EXPECT_EQ(e.policy_version, round_version) << "sample " << e.episode_id;
+    const LatentPolicy& p = policy_of(e.policy_version).policy;
+    const Eigen::MatrixXd composed = p.mean + p.projection * e.latent_z.transpose() + e.noise_e;
+    EXPECT_LT((composed - e.theta).cwiseAbs().maxCoeff(), 1e-5) << "sample " << e.episode_id;
+    if (round_rejected) {
+      ++samples_after_rejection;
+      EXPECT_LT((p.mean - best_theta).cwiseAbs().maxCoeff(), 1e-9) << "sample " << e.episode_id;
+    }
+  }
+  EXPECT_EQ(samples, o.settings.run.iterations * o.settings.run.rollouts_per_iteration);
+  EXPECT_GT(samples_after_rejection, 0);
+  EXPECT_NE(read_whole_file(dir / "events.log").find("which this round's samples come from"), std::string::npos);
 }
 
 TEST(Train, ASilentBusAtStartIsAClearErrorWithExitCode3) {

@@ -21,6 +21,10 @@ struct RunSettings {
   std::int64_t seed = 1;
   std::string output = "runs/lsps";   // run folder (created; must not hold another run)
   bool evaluate = true;               // run the noise-free mean policy after every update (the curve)
+  // A round's samples wait for its evaluation (learner::SampleOrder::kAfterEvaluation): with the
+  // guard, a round whose policy is rejected samples around the best evaluated policy, not around
+  // the rejected one. Needs evaluate.
+  bool sample_after_evaluation = false;
 };
 
 struct PolicySettings {

@@ -7,6 +7,11 @@
 // episode, if evaluation is on), then, for r < iterations, samples H episodes and updates. Episodes
 // that come back aborted or with a non-finite reward are rejected (counted, logged, never given to
 // the learner) and replaced, so every update sees H usable rollouts; the policy stays as it was.
+//
+// When a round's samples are proposed (SampleOrder): alongside its evaluation (the default, so the
+// RT side never waits), or only once the evaluation is in. With a guard, the second order samples
+// a rejected policy's round around the best evaluated policy instead: the learner goes back at once,
+// not at the next update, and no batch is spent around a policy already known to be worse.
 #pragma once
 
 #include <Eigen/Core>
@@ -47,12 +52,17 @@ struct SessionCounters {
   std::uint64_t guard_rejections = 0;   // evaluations worse than the guard allows (next update from the best policy)
 };
 
+enum class SampleOrder {
+  kWithEvaluation,   // a round's samples are proposed while its evaluation runs
+  kAfterEvaluation,  // a round's samples wait for its evaluation (and the guard's verdict on it)
+};
+
 class LearningSession {
  public:
   using EpisodeParams = rt::EpisodeParams<Cap>;
 
   LearningSession(std::unique_ptr<Learner> learner, int iterations, bool evaluate,
-                  std::uint64_t seed);
+                  std::uint64_t seed, SampleOrder order = SampleOrder::kWithEvaluation);
 
   // The next episode to run, if one can be decided now (an evaluation first, then samples while the
   // batch is short). Returns false when the session waits for results or is done.
@@ -64,8 +74,9 @@ class LearningSession {
     bool rejected = false;
     bool evaluation_recorded = false;
     bool guard_rejected = false; // the guard rejected the evaluated policy (message says so)
-    bool guard_restored = false; // ... after the last update: back to the best policy at once (a new
-                                 // version, to be saved and evaluated)
+    bool guard_restored = false; // ... and the learner went back to the best policy at once (a new
+                                 // version, to be saved): after the last update (then evaluated
+                                 // again), or with SampleOrder::kAfterEvaluation
     std::string message;         // rejection or update error, for the log
   };
   // A finished episode, in the order episodes ran. Sets e.iteration and e.rejected. Throws
@@ -80,6 +91,7 @@ class LearningSession {
   int round() const { return round_; }
   int iterations() const { return iterations_; }
   int batch_size() const { return batch_size_; }
+  SampleOrder sample_order() const { return order_; }
   const Learner& learner() const { return *learner_; }
   const std::vector<IterationPoint>& history() const { return history_; }
   const SessionCounters& counters() const { return counters_; }
@@ -95,6 +107,7 @@ class LearningSession {
   std::unique_ptr<Learner> learner_;
   int iterations_;
   bool evaluate_;
+  SampleOrder order_;
   int batch_size_;
   rt::Rng rng_;
   int round_ = 0;

@@ -41,6 +41,9 @@ struct RunOptions {
   bool resume = false;               // continue the run in `folder` (replays its rollout log)
   int iterations = 100;              // policy updates in total
   bool evaluate = true;              // run the noise-free mean policy after every update (the curve)
+  // When a round's samples are proposed: alongside its evaluation, or once it is in (then a round
+  // whose policy the guard rejects samples around the best evaluated policy); LearningSession.
+  learner::SampleOrder sample_order = learner::SampleOrder::kWithEvaluation;
   std::uint64_t seed = 1;            // the sampling stream of the schedule
   // Written as settings.toml of a new run (the caller's own settings, whatever they are; lsps
   // reads it back on --resume). Empty: none written.
