@@ -54,6 +54,25 @@ Settings arm_settings(const fs::path& out, const std::string& algorithm = "peppc
   return s;
 }
 
+// The session test's small arm (tests/apps/test_session.cpp), whose unguarded run ends below its
+// best, with learner.guard_fraction = 1 and large exploration steps: some updates make the mean
+// policy worse, and the guard rejects them.
+TrainOptions guarded_small_arm(const fs::path& dir) {
+  TrainOptions o;
+  o.settings = arm_settings(dir);
+  o.settings.run.rollouts_per_iteration = 8;
+  o.settings.run.seed = 42;
+  o.settings.arm.joints = 6;
+  o.settings.arm.steps = 20;
+  o.settings.policy.features = 5;
+  o.settings.policy.latent = 2;
+  o.settings.learner.transform = "none";
+  o.settings.policy.initial_variance = 0.2;
+  o.settings.learner.guard_fraction = 1.0;
+  o.quiet = true;
+  return o;
+}
+
 std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
   std::ifstream in(p);
   std::vector<std::vector<std::string>> rows;
@@ -208,19 +227,7 @@ TEST(Train, AGuardRejectionIsLoggedCountedAndTheRunEndsOnTheSavedPolicy) {
   // worse; each rejection is a line in events.log and counted in summary.json, and policy.lsps is
   // the policy the run ends with (a restore after the last update is saved as a new version).
   const fs::path dir = fresh_dir("guard");
-  TrainOptions o;
-  o.settings = arm_settings(dir);
-  // The session test's small arm (tests/apps/test_session.cpp), whose unguarded run ends below its best.
-  o.settings.run.rollouts_per_iteration = 8;
-  o.settings.run.seed = 42;
-  o.settings.arm.joints = 6;
-  o.settings.arm.steps = 20;
-  o.settings.policy.features = 5;
-  o.settings.policy.latent = 2;
-  o.settings.learner.transform = "none";
-  o.settings.policy.initial_variance = 0.2;
-  o.settings.learner.guard_fraction = 1.0;
-  o.quiet = true;
+  const TrainOptions o = guarded_small_arm(dir);
   const RunSummary sum = train(o);
   EXPECT_TRUE(sum.finished);
   EXPECT_EQ(sum.iterations_done, 12);
@@ -253,19 +260,8 @@ TEST(Train, WithSamplesAfterTheEvaluationARejectedRoundIsSampledAroundTheBestPol
   // (its logged Z and E), that version is the one its round's evaluation left, and after a
   // rejection that file's M is the best evaluation's Θ.
   const fs::path dir = fresh_dir("sample_after_eval");
-  TrainOptions o;
-  o.settings = arm_settings(dir);
-  o.settings.run.rollouts_per_iteration = 8;
-  o.settings.run.seed = 42;
-  o.settings.arm.joints = 6;
-  o.settings.arm.steps = 20;
-  o.settings.policy.features = 5;
-  o.settings.policy.latent = 2;
-  o.settings.learner.transform = "none";
-  o.settings.policy.initial_variance = 0.2;
-  o.settings.learner.guard_fraction = 1.0;
+  TrainOptions o = guarded_small_arm(dir);
   o.settings.run.sample_after_evaluation = true;
-  o.quiet = true;
   const RunSummary sum = train(o);
   ASSERT_TRUE(sum.finished);
   EXPECT_GT(sum.counters.guard_rejections, 0u);
