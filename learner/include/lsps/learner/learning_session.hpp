@@ -91,7 +91,6 @@ class LearningSession {
   int round() const { return round_; }
   int iterations() const { return iterations_; }
   int batch_size() const { return batch_size_; }
-  SampleOrder sample_order() const { return order_; }
   const Learner& learner() const { return *learner_; }
   const std::vector<IterationPoint>& history() const { return history_; }
   const SessionCounters& counters() const { return counters_; }
