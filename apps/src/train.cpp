@@ -1,5 +1,6 @@
 #include "lsps/apps/train.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -72,6 +73,16 @@ Rig build_rig(const Settings& s, const TrainOptions& opt) {
   } catch (const std::exception& e) {
     throw CommandError(kExitBackend, std::string("cannot start the ") + s.run.backend + " backend: " + e.what());
   }
+}
+
+// A guard metric the task does not report would never mark a fall: refuse it, naming what it does.
+void require_guard_metric(const Settings& s, const Rig& rig) {
+  const std::string& m = s.learner.guard_fall_metric;
+  if (m.empty() || std::find(rig.metric_names.begin(), rig.metric_names.end(), m) != rig.metric_names.end()) return;
+  std::string known;
+  for (const auto& n : rig.metric_names) known += (known.empty() ? "" : ", ") + n;
+  throw CommandError(kExitUsage, "setting learner.guard_fall_metric: task " + s.run.task + " reports no metric \"" + m +
+                                     "\" (it reports: " + (known.empty() ? "none" : known) + ")");
 }
 
 // A worker rank of a distributed run: the settings come from rank 0 (a worker host needs no config
@@ -147,6 +158,7 @@ RunSummary train(const TrainOptions& opt) {
     throw CommandError(kExitUsage, "run folder " + ro.folder.string() +
                                        " already holds a run: continue it with --resume, or choose another --out");
   Rig rig = build_rig(s, opt);
+  require_guard_metric(s, rig);
   std::unique_ptr<learner::Learner> l;
   try {
     l = make_learner(s, rig.shape);

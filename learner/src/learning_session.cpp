@@ -134,7 +134,7 @@ LearningSession::Event LearningSession::accept(LoggedEpisode& e) {
       // policy's evaluation: it is a measurement.
       const bool last = round_ >= iterations_;
       const bool now = last || order_ == SampleOrder::kAfterEvaluation;
-      if (usable && learner_->observe_evaluation(p.eval_return, e.task_success, now)) {
+      if (usable && learner_->observe_evaluation(EvaluationOutcome{p.eval_return, e.task_success, e.metrics}, now)) {
         ++counters_.guard_rejections;
         ev.guard_rejected = true;
         ev.guard_restored = now;

@@ -14,12 +14,13 @@ namespace lsps::learner {
 
 namespace {
 
-// The one ranking the elite and the guard share: a task success outranks a failure whatever the
-// returns (only where the option ranks by success; otherwise every `success` is false), and within
-// a class the higher return wins. `ties_win`: an equal return replaces the record (the guard, so a
-// re-measured record follows its latest evaluation); the elite keeps the first of equal returns.
-bool outranks(bool success, double value, bool record_success, double record_value, bool ties_win) {
-  if (success != record_success) return success;
+// The one ranking the elite and the guard share: a higher class outranks a lower one whatever the
+// returns (the elite's classes: a task success 1 over a failure 0, where the option ranks by
+// success; the guard's: guard_class()), and within a class the higher return wins. `ties_win`: an
+// equal return replaces the record (the guard, so a re-measured record follows its latest
+// evaluation); the elite keeps the first of equal returns.
+bool outranks(int cls, double value, int record_cls, double record_value, bool ties_win) {
+  if (cls != record_cls) return cls > record_cls;
   return ties_win ? value >= record_value : value > record_value;
 }
 
@@ -288,7 +289,18 @@ void RewardWeightedLearner::restore_best() {
   ++guard_restores_;
 }
 
-bool RewardWeightedLearner::observe_evaluation(double eval_return, bool task_success, bool now) {
+int RewardWeightedLearner::guard_class(const EvaluationOutcome& evaluation) const {
+  if (options_.guard_prefers_success && evaluation.task_success) return 2;
+  if (!options_.guard_fall_metric.empty()) {
+    const double* v = evaluation.metric(options_.guard_fall_metric);
+    if (v != nullptr && !(*v >= options_.guard_fall_below)) return 0;  // NaN counts as a fall
+  }
+  return 1;
+}
+
+bool RewardWeightedLearner::observe_evaluation(const EvaluationOutcome& evaluation, bool now) {
+  const double eval_return = evaluation.eval_return;
+  const bool task_success = evaluation.task_success;
   if (!std::isfinite(eval_return)) return false;
   // A successful evaluation as the elite (the ranking of update(): a success first, then by return).
   if (options_.elite_from_evaluations && task_success &&
@@ -298,22 +310,21 @@ bool RewardWeightedLearner::observe_evaluation(double eval_return, bool task_suc
     elite_success_ = true;
   }
   if (!(options_.guard_fraction > 0.0)) return false;
-  const bool rank_success = options_.guard_prefers_success;
-  const bool success = rank_success && task_success;
-  // Against the record: a better class (a success over a failure) wins outright, a worse one
-  // loses outright; within a class, by return.
-  const bool better = outranks(success, eval_return, best_eval_success_, best_eval_return_, /*ties_win=*/true);
+  // Against the record: a better class (a success over a failure, a stand over a fall) wins
+  // outright, a worse one loses outright; within a class, by return.
+  const int cls = guard_class(evaluation);
+  const bool better = outranks(cls, eval_return, best_eval_class_, best_eval_return_, /*ties_win=*/true);
   if (!has_best_ || better || at_best_) {
     has_best_ = true;
     at_best_ = true;
     restore_pending_ = false;
     best_eval_return_ = eval_return;
-    best_eval_success_ = success;
+    best_eval_class_ = cls;
     best_policy_ = policy_;
     best_memory_ = memory_;
     return false;
   }
-  const bool worse_class = best_eval_success_ && !success;
+  const bool worse_class = cls < best_eval_class_;
   if (!worse_class && eval_return >= options_.guard_fraction * best_eval_return_) return false;
   restore_pending_ = true;
   if (now) {

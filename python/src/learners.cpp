@@ -2,6 +2,7 @@
 // one the lsps command builds), its proposals (Θ, Z, E) and the rollouts it learns from, as NumPy
 // arrays; lsps.Rng, the sampling stream (the same numbers on every target).
 #include <cmath>
+#include <map>
 #include <memory>
 
 #include "bindings.hpp"
@@ -263,13 +264,17 @@ void bind_learners(py::module_& m) {
                     "guard's record and the version are reset).")
       .def(
           "observe_evaluation",
-          [](PyLearner& l, double eval_return, bool now, bool task_success) {
-            return l.get().observe_evaluation(eval_return, task_success, now);
+          [](PyLearner& l, double eval_return, bool now, bool task_success,
+             const std::map<std::string, double>& metrics) {
+            learner::EvaluationOutcome e{eval_return, task_success, {metrics.begin(), metrics.end()}};
+            return l.get().observe_evaluation(e, now);
           },
           py::arg("eval_return"), py::arg("now") = false, py::arg("task_success") = false,
+          py::arg("metrics") = std::map<std::string, double>{},
           "Report a noise-free evaluation's return (and whether the task called it a success, read by "
-          "learner.guard_prefers_success); True when the guard rejects the policy (the next update starts "
-          "from the best one seen; now=True goes back at once).")
+          "learner.guard_prefers_success, and the task's metrics by name, read by learner.guard_fall_metric); "
+          "True when the guard rejects the policy (the next update starts from the best one seen; now=True "
+          "goes back at once).")
       .def_property_readonly("name", [](PyLearner& l) { return l.get().name(); }, "The algorithm, e.g. 'PePPcEr (isotropic)'.")
       .def_property_readonly("version", [](PyLearner& l) { return l.get().version(); },
                              "Policy changes so far (updates and guard restores).")

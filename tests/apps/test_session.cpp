@@ -65,7 +65,8 @@ LoggedEpisode simulate(const EpisodeParams& ep, const TaskShape& shape, bool nan
   // A made-up judgement, for learner.elitist_prefers_success: every fifth episode "succeeds".
   // With only_evaluations_succeed, no sample does (for learner.elite_from_evaluations).
   const bool success = ep.episode_id % 5 == 2 && (ep.evaluation || !only_evaluations_succeed);
-  e.metrics = {{"sum_distance_m", sum}, {"success", success ? 1.0 : 0.0}};
+  // And, for learner.guard_fall_metric, every fourth episode "falls".
+  e.metrics = {{"sum_distance_m", sum}, {"success", success ? 1.0 : 0.0}, {"upright", ep.episode_id % 4 == 3 ? 0.0 : 1.0}};
   return e;
 }
 
@@ -227,6 +228,56 @@ TEST(LearningSession, TheSuccessOfEvaluationsReachesTheLearnerLiveAndInAReplay) 
   const auto& replayed_learner = dynamic_cast<const RewardWeightedLearner&>(replayed.learner());
   EXPECT_EQ(replayed_learner.elite_return(), best);
   EXPECT_EQ(replayed.learner().mean_theta(), live.learner().mean_theta());
+}
+
+// The session hands the guard each evaluation's metrics: with learner.guard_fall_metric on a
+// made-up "upright" metric, the rejections are those of the rule applied by hand to the log (a fall
+// ranks below every stand, then by return against half the record; a re-evaluation of the record's
+// own policy, or of the one the guard went back to at the end, replaces it), some of them falls that returned enough to pass the fraction; a replay
+// ends where the live run did.
+TEST(LearningSession, TheMetricsOfEvaluationsReachTheGuardLiveAndInAReplay) {
+  Settings s = small_arm("peppcer");
+  s.run.iterations = 12;
+  s.learner.guard_fraction = 0.5;
+  s.learner.guard_fall_metric = "upright";
+  s.learner.guard_fall_below = 0.5;
+  const TaskShape shape = task_shape(s);
+  LearningSession live = make_session(s, shape);
+  std::vector<LoggedEpisode> log;
+  run_live(live, shape, log);
+  std::uint64_t expected = 0, by_class = 0;
+  bool has_record = false;
+  bool record_fell = false;
+  double record_return = 0.0;
+  std::uint64_t record_version = 0;
+  std::uint64_t previous_iteration = ~std::uint64_t{0};
+  for (const LoggedEpisode& e : log) {
+    if (e.kind != EpisodeKind::kEvaluation || !e.usable()) continue;
+    // The round's evaluation again: the policy the guard went back to at the run's end.
+    const bool again = e.iteration == previous_iteration;
+    previous_iteration = e.iteration;
+    const bool fell = e.metric("upright") < 0.5;
+    const double r = e.total_return();
+    const bool outranks = record_fell != fell ? !fell : r >= record_return;
+    if (!has_record || outranks || again || e.policy_version == record_version) {
+      has_record = true;
+      record_fell = fell;
+      record_return = r;
+      record_version = e.policy_version;
+      continue;
+    }
+    const bool worse_class = fell && !record_fell;
+    if (!worse_class && r >= 0.5 * record_return) continue;
+    ++expected;
+    by_class += worse_class && r >= 0.5 * record_return;
+  }
+  EXPECT_EQ(live.counters().guard_rejections, expected);
+  EXPECT_GT(by_class, 0u);
+  LearningSession replayed = make_session(s, shape);
+  for (LoggedEpisode e : log) replayed.replay(e);
+  EXPECT_EQ(replayed.counters().guard_rejections, expected);
+  EXPECT_EQ(replayed.learner().mean_theta(), live.learner().mean_theta());
+  EXPECT_EQ(replayed.learner().version(), live.learner().version());
 }
 
 TEST(LearningSession, ANanRewardIsRejectedCountedReplacedAndNeverLearnedFrom) {

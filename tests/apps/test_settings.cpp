@@ -203,6 +203,29 @@ TEST(Settings, TheGuardPrefersSuccessSettingIsCheckedAndReachesTheLearner) {
   EXPECT_TRUE(parse_settings(to_toml(s), "settings.toml").learner.guard_prefers_success);
 }
 
+// learner.guard_fall_metric / guard_fall_below: off by default, refused without the guard (and the
+// bar without the metric, or not a number), and what they are reach the learner and round-trip
+// through settings.toml.
+TEST(Settings, TheGuardFallMetricSettingsAreCheckedAndReachTheLearner) {
+  Settings s;
+  EXPECT_TRUE(reward_weighted_options_of(s).guard_fall_metric.empty());
+  apply_override(s, "learner.guard_fall_below=0.9");
+  EXPECT_NE(error_of([&] { validate(s); }).find("learner.guard_fall_below needs learner.guard_fall_metric"),
+            std::string::npos);
+  apply_override(s, "learner.guard_fall_metric=head_fraction");
+  EXPECT_NE(error_of([&] { validate(s); }).find("learner.guard_fall_metric needs learner.guard_fraction"),
+            std::string::npos);
+  apply_override(s, "learner.guard_fraction=0.5");
+  validate(s);
+  EXPECT_EQ(reward_weighted_options_of(s).guard_fall_metric, "head_fraction");
+  EXPECT_EQ(reward_weighted_options_of(s).guard_fall_below, 0.9);
+  const Settings back = parse_settings(to_toml(s), "settings.toml");
+  EXPECT_EQ(back.learner.guard_fall_metric, "head_fraction");
+  EXPECT_EQ(back.learner.guard_fall_below, 0.9);
+  apply_override(s, "learner.guard_fall_below=nan");
+  EXPECT_NE(error_of([&] { validate(s); }).find("learner.guard_fall_below must be a finite number"), std::string::npos);
+}
+
 // learner.elite_from_evaluations: off by default, refused without the elitist mean that prefers
 // success, and what it is reaches the learner and round-trips through settings.toml.
 TEST(Settings, TheEliteFromEvaluationsSettingIsCheckedAndReachesTheLearner) {

@@ -367,6 +367,40 @@ TEST(Train, BrokenInputGivesAClearMessageAndANonZeroExit) {
   EXPECT_NE(err.find("checksum"), std::string::npos) << err;
 }
 
+// learner.guard_fall_metric through the command: a metric the task does not report is refused by
+// name before anything is written, with the task's own metrics listed; one it reports reaches the
+// run's guard (settings.toml keeps it, and with the arm's sum_distance_m under its median as a
+// "fall" the guard judges differently from the run without it).
+TEST(Train, TheGuardFallMetricMustBeOneTheTaskReportsAndReachesTheGuard) {
+  const fs::path dir = fresh_dir("fall-metric");
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(cli({"train", "--task", "arm-ik", "--out", (dir / "r").string(), "--set", "learner.guard_fraction=0.5",
+                 "--set", "learner.guard_fall_metric=head_fraction", "--set", "learner.guard_fall_below=0.9"}),
+            kExitUsage);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("reports no metric \"head_fraction\""), std::string::npos) << err;
+  EXPECT_NE(err.find("sum_distance_m"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir / "r" / "rollouts.lsrl"));
+
+  TrainOptions plain = guarded_small_arm(dir / "plain");
+  plain.settings.learner.guard_fraction = 0.5;
+  const RunSummary without = train(plain);
+  std::vector<double> distances;
+  const auto rows = read_csv(dir / "plain" / "curve.csv");
+  const auto column = static_cast<std::size_t>(std::find(rows[0].begin(), rows[0].end(), "eval_sum_distance_m") - rows[0].begin());
+  ASSERT_LT(column, rows[0].size());
+  for (std::size_t i = 1; i < rows.size(); ++i) distances.push_back(std::stod(rows[i][column]));
+  std::sort(distances.begin(), distances.end());
+  TrainOptions fall = guarded_small_arm(dir / "fall");
+  fall.settings.learner.guard_fraction = 0.5;
+  fall.settings.learner.guard_fall_metric = "sum_distance_m";
+  fall.settings.learner.guard_fall_below = distances[distances.size() / 2];
+  const RunSummary with = train(fall);
+  EXPECT_EQ(load_settings_file(dir / "fall" / "settings.toml").learner.guard_fall_metric, "sum_distance_m");
+  EXPECT_NE(read_whole_file(dir / "fall" / "curve.csv"), read_whole_file(dir / "plain" / "curve.csv"));
+  EXPECT_NE(with.counters.guard_rejections, without.counters.guard_rejections);
+}
+
 TEST(Train, AnExistingRunIsNeverOverwrittenAndPlayRunsItsPolicy) {
   const fs::path dir = fresh_dir("exists");
   TrainOptions o;

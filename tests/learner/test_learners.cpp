@@ -347,6 +347,69 @@ TEST(Learners, GuardPrefersSuccessRanksASuccessfulEvaluationAboveAnyFailedOne) {
   EXPECT_TRUE(off_b.observe_evaluation(0.4, true, true));
 }
 
+// guard_fall_metric: an evaluation whose metric is below the bar is a fall, ranked below every
+// one that is not (a fall that returned 4 times a stand, seed 1022 of stop 39, is rejected and the
+// next update starts from the stand), a success above both; within a class by return; a NaN metric
+// is a fall, a missing one is not; off, the metrics change nothing.
+TEST(Learners, GuardFallMetricRanksAFallBelowEveryStandAndASuccessAboveBoth) {
+  const Eigen::MatrixXd phi = features(5, 10);
+  rt::Rng init(4);
+  const Toy toy{phi, random_matrix(init, 3, 5)};
+  PeppcerOptions o = peppcer_options();
+  o.common.rollouts_per_update = 8;
+  o.common.guard_fraction = 0.5;
+  PeppcerOptions fall_options = o;
+  fall_options.common.guard_fall_metric = "head_fraction";
+  fall_options.common.guard_fall_below = 0.9;
+  fall_options.common.guard_prefers_success = true;
+  const auto stand = [](double r, double head) { return EvaluationOutcome{r, false, {{"x", 7.0}, {"head_fraction", head}}}; };
+  const LatentPolicy start = random_initial_policy(Eigen::MatrixXd::Zero(3, 5), 2, 0.05, 0.2, 5);
+  Peppcer plain(phi, start, o), guarded(phi, start, fall_options);
+  rt::Rng rng_a(8), rng_b(8);
+  EXPECT_FALSE(plain.observe_evaluation(stand(0.0025, 1.0), false));
+  EXPECT_FALSE(guarded.observe_evaluation(stand(0.0025, 1.0), false));
+  ASSERT_TRUE(plain.update(batch_of(plain, toy, rng_a, 8)).ok);
+  ASSERT_TRUE(guarded.update(batch_of(guarded, toy, rng_b, 8)).ok);
+  const LatentPolicy stood = guarded.policy();
+  // A stand at the bar is no fall; it returns within the fraction: kept, the record (more return).
+  EXPECT_FALSE(guarded.observe_evaluation(stand(0.003, 0.9), false));
+  ASSERT_TRUE(plain.update(batch_of(plain, toy, rng_a, 8)).ok);
+  ASSERT_TRUE(guarded.update(batch_of(guarded, toy, rng_b, 8)).ok);
+  // A fall returning 4 times the stand: without the metric the record, with it rejected.
+  EXPECT_FALSE(plain.observe_evaluation(stand(0.011, 0.4), false));
+  EXPECT_TRUE(guarded.observe_evaluation(stand(0.011, 0.4), false));
+  const RolloutBatch batch = batch_of(guarded, toy, rng_b, 8);
+  Peppcer from_stand(phi, stood, o);
+  ASSERT_TRUE(from_stand.update(batch).ok);
+  ASSERT_TRUE(guarded.update(batch).ok);
+  EXPECT_EQ(guarded.guard_restores(), 1u);
+  EXPECT_EQ(guarded.policy().mean, from_stand.policy().mean);
+  EXPECT_EQ(guarded.policy().projection, from_stand.policy().projection);
+  EXPECT_EQ(guarded.policy().variance, from_stand.policy().variance);
+  // A NaN metric is a fall; a missing one is not (and 0.0016 >= 0.5 x 0.003 is kept).
+  EXPECT_TRUE(guarded.observe_evaluation(stand(1.0, std::nan("")), false));
+  ASSERT_TRUE(guarded.update(batch_of(guarded, toy, rng_b, 8)).ok);
+  EXPECT_FALSE(guarded.observe_evaluation(EvaluationOutcome{0.0016, false, {{"x", 0.0}}}, false));
+  ASSERT_TRUE(guarded.update(batch_of(guarded, toy, rng_b, 8)).ok);
+  EXPECT_TRUE(guarded.observe_evaluation(stand(0.0014, 0.95), false));  // < 0.5 x 0.003: by return
+  ASSERT_TRUE(guarded.update(batch_of(guarded, toy, rng_b, 8)).ok);
+  // A success outranks the stands, even one returning less and under the head bar's class rule
+  // (the task's success is its own judgement); after it a stand is rejected.
+  EXPECT_FALSE(guarded.observe_evaluation(EvaluationOutcome{0.001, true, {{"head_fraction", 0.5}}}, false));
+  ASSERT_TRUE(guarded.update(batch_of(guarded, toy, rng_b, 8)).ok);
+  EXPECT_TRUE(guarded.observe_evaluation(stand(0.5, 1.0), true));  // at the run's end: back at once
+  EXPECT_EQ(guarded.guard_restores(), 4u);
+  // Without a fall metric the metrics change nothing: the outcome and the two-argument form agree.
+  Peppcer off_a(phi, start, o), off_b(phi, start, o);
+  EXPECT_FALSE(off_a.observe_evaluation(1.0, false));
+  EXPECT_FALSE(off_b.observe_evaluation(stand(1.0, 0.1), false));
+  rt::Rng rng_c(9), rng_d(9);
+  ASSERT_TRUE(off_a.update(batch_of(off_a, toy, rng_c, 8)).ok);
+  ASSERT_TRUE(off_b.update(batch_of(off_b, toy, rng_d, 8)).ok);
+  EXPECT_FALSE(off_a.observe_evaluation(0.6, false));
+  EXPECT_FALSE(off_b.observe_evaluation(stand(0.6, 0.1), false));
+}
+
 TEST(Learners, GuardStartsTheNextUpdateFromTheBestEvaluatedPolicyWhenAnEvaluationFallsBelowItsFraction) {
   const Eigen::MatrixXd phi = features(5, 10);
   rt::Rng init(4);

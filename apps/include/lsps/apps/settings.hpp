@@ -60,6 +60,11 @@ struct LearnerSettings {
   // RewardWeightedOptions::guard_prefers_success: the guard ranks an evaluation the task called a
   // success above every one it did not (needs guard_fraction > 0).
   bool guard_prefers_success = false;
+  // RewardWeightedOptions::guard_fall_metric / guard_fall_below: an evaluation whose task metric of
+  // that name is below the bar is a fall, ranked by the guard below every one that is not ("" = off;
+  // needs guard_fraction > 0 and a metric the task reports, e.g. nao-stand's head_fraction).
+  std::string guard_fall_metric;
+  double guard_fall_below = 0.0;
   // Learning rate of the exploration's size (1 = the paper's EM; learner/README.md): the same
   // learners as the guard.
   double exploration_rate = 1.0;

@@ -21,6 +21,19 @@ namespace lsps::learner {
 using Cap = rt::DefaultCapacity;
 using EpisodeParams = rt::EpisodeParams<Cap>;
 
+// One noise-free evaluation of the mean policy, as the learner's guard sees it.
+struct EvaluationOutcome {
+  double eval_return = 0.0;
+  bool task_success = false;  // the task's success metric (kSuccessMetricName) said so
+  std::vector<std::pair<std::string, double>> metrics;  // the task's episode metrics (may be empty)
+  // The metric `name`, or nothing when the task did not report it.
+  const double* metric(const std::string& name) const {
+    for (const auto& [n, v] : metrics)
+      if (n == name) return &v;
+    return nullptr;
+  }
+};
+
 class Learner {
  public:
   virtual ~Learner() = default;
@@ -60,6 +73,12 @@ class Learner {
   virtual bool observe_evaluation(double eval_return, bool task_success, bool now) {
     (void)task_success;
     return observe_evaluation(eval_return, now);
+  }
+  // The same, with the evaluation's episode metrics as the task reported them (name, value), for a
+  // guard that reads one (RewardWeightedOptions::guard_fall_metric). What the session calls; by
+  // default the metrics are ignored (the three-argument form above).
+  virtual bool observe_evaluation(const EvaluationOutcome& evaluation, bool now) {
+    return observe_evaluation(evaluation.eval_return, evaluation.task_success, now);
   }
 
   // What the algorithm itself counts (name, count), beyond the session's counters: written into

@@ -44,6 +44,17 @@ struct RewardWeightedOptions {
   // guard kept that fall as its record and rejected the stand at every later evaluation, and the
   // run (seed 104) went back to the fall at its end.
   bool guard_prefers_success = false;
+  // With guard_fraction > 0 and a name: an evaluation whose task metric of that name is below
+  // guard_fall_below is a fall, and the guard ranks it below every evaluation that is not (a
+  // success, with guard_prefers_success, above both; within each class by return). So a fall
+  // never displaces a record that stood, and once one has stood, a fall is rejected whatever it
+  // returned. An evaluation without the metric is not a fall. "" = off. Why: with
+  // nao.hold_mean_share = 1 a fall that lifts the right sole on its way down returns more than a
+  // stand with the foot still down (it scores the hold before it toppled), so before the first
+  // success the guard kept such a fall as its record, and the runs went on from falls (stop 39:
+  // seed 1022 never succeeded; 28 of 80 runs had a mean on the floor before their first success).
+  std::string guard_fall_metric;
+  double guard_fall_below = 0.0;
   // Learning rate of the exploration's size, η in (0, 1] (1 = the paper's EM, which replaces it
   // with each update's estimate). Below 1, each joint's total exploration variance
   // v_j = ψ_j + Σ_k W_jk² moves only part of the way, geometrically: v_new = v_old^(1−η) v_EM^η,
@@ -154,7 +165,10 @@ class RewardWeightedLearner : public Learner {
   int rollouts_per_update() const override { return options_.rollouts_per_update; }
   std::uint64_t version() const override { return version_; }
   bool observe_evaluation(double eval_return, bool now) override { return observe_evaluation(eval_return, false, now); }
-  bool observe_evaluation(double eval_return, bool task_success, bool now) override;
+  bool observe_evaluation(double eval_return, bool task_success, bool now) override {
+    return observe_evaluation(EvaluationOutcome{eval_return, task_success, {}}, now);
+  }
+  bool observe_evaluation(const EvaluationOutcome& evaluation, bool now) override;
   std::uint64_t guard_restores() const { return guard_restores_; }
   // Updates whose exploration elite_miss_shrink narrowed (a batch that missed the elite).
   std::uint64_t elite_misses() const { return elite_misses_; }
@@ -208,7 +222,10 @@ class RewardWeightedLearner : public Learner {
   bool at_best_ = false;
   bool restore_pending_ = false;
   double best_eval_return_ = 0.0;
-  bool best_eval_success_ = false;  // guard_prefers_success: the record is an evaluation the task called a success
+  int best_eval_class_ = 0;  // the record's class: guard_class() of its evaluation
+  // The guard's class of an evaluation: 2 a success (guard_prefers_success), 0 a fall
+  // (guard_fall_metric), 1 otherwise; higher outranks lower whatever the returns.
+  int guard_class(const EvaluationOutcome& evaluation) const;
   LatentPolicy best_policy_;
   EliteMemory best_memory_;
   std::uint64_t guard_restores_ = 0;
