@@ -121,3 +121,25 @@ def test_every_algorithm_of_the_command_learns_from_python():
         assert last < 0.9 * first, "%s: sum D %.3f -> %.3f" % (algorithm, first, last)
         if algorithm == "cmaes":
             assert learner.policy.projection.shape[1] == 0
+
+
+def test_the_guard_reads_the_fall_metric_passed_from_python():
+    """observe_evaluation(metrics=...) reaches learner.guard_fall_metric: after a stand, an evaluation
+    that returns twice as much but whose head_fraction is under the bar is rejected, and the same
+    evaluation without the metric (or above the bar) is not."""
+    s = small_arm_settings(**{"learner.guard_fraction": 0.5, "learner.guard_fall_metric": "head_fraction",
+                              "learner.guard_fall_below": 0.9})
+    verdicts = []
+    for metrics in ({"head_fraction": 0.4}, {}, {"head_fraction": 0.95}):
+        learner = lsps.Learner(s)
+        Phi = learner.shape.features_pt
+        task = lsps.CircleTracking(s["arm.joints"], s["arm.steps"])
+        rng = lsps.Rng(5)
+        assert not learner.observe_evaluation(1.0, metrics={"head_fraction": 1.0})
+        batch = []
+        for _ in range(learner.rollouts_per_update):
+            p = learner.propose(rng)
+            batch.append(p.rollout(task.rewards(p.theta @ Phi)))
+        learner.update(batch)  # a new policy: its evaluation is judged against the record
+        verdicts.append(learner.observe_evaluation(2.0, metrics=metrics))
+    assert verdicts == [True, False, False]
