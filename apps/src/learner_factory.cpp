@@ -25,8 +25,10 @@ learner::RewardWeightedOptions common_options(const Settings& s) {
   o.rollouts_per_update = s.run.rollouts_per_iteration;
   o.guard_fraction = s.learner.guard_fraction;
   o.guard_prefers_success = s.learner.guard_prefers_success;
-  o.guard_fall_metric = s.learner.guard_fall_metric;
-  o.guard_fall_below = s.learner.guard_fall_below;
+  o.fall_metric = s.learner.fall_metric;
+  o.fall_below = s.learner.fall_below;
+  o.guard_prefers_standing = s.learner.guard_prefers_standing;
+  o.elitist_prefers_standing = s.learner.elitist_prefers_standing;
   o.exploration_rate = s.learner.exploration_rate;
   o.elitist_mean = s.learner.elitist_mean;
   o.elitist_min_return = s.learner.elitist_min_return;

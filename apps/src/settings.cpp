@@ -57,11 +57,13 @@ std::vector<Field> fields(Settings& s) {
       {"learner", "residual_mean", &s.learner.residual_mean, "new (= updated) | old (= sampling): mean of the W/variance residuals (M after eq. 19, or the sampling M)"},
       {"learner", "guard_fraction", &s.learner.guard_fraction, "back to the best evaluated policy when an evaluation returns < this x the best (0 = off)"},
       {"learner", "guard_prefers_success", &s.learner.guard_prefers_success, "guard: an evaluation the task's success metric calls a success outranks every other (a failure after a success is rejected)"},
-      {"learner", "guard_fall_metric", &s.learner.guard_fall_metric, "guard: a task metric below guard_fall_below marks a fall, ranked below every evaluation that did not fall (\"\" = off; e.g. nao-stand's head_fraction)"},
-      {"learner", "guard_fall_below", &s.learner.guard_fall_below, "guard: the bar of guard_fall_metric under which an evaluation is a fall"},
+      {"learner", "fall_metric", &s.learner.fall_metric, "a task metric that marks a fall when below fall_below (\"\" = none; e.g. nao-stand's head_fraction), for guard_prefers_standing and elitist_prefers_standing"},
+      {"learner", "fall_below", &s.learner.fall_below, "the bar of fall_metric under which an episode is a fall"},
+      {"learner", "guard_prefers_standing", &s.learner.guard_prefers_standing, "guard: an evaluation that did not fall (fall_metric) outranks every one that did (a fall after a stand is rejected)"},
       {"learner", "elitist_mean", &s.learner.elitist_mean, "the mean is the best rollout's theta seen so far (W and variances from the EM; deterministic plants)"},
       {"learner", "elitist_min_return", &s.learner.elitist_min_return, "elitist mean: only once the best rollout returns at least this (-inf: from the first update)"},
       {"learner", "elitist_prefers_success", &s.learner.elitist_prefers_success, "elitist mean: a rollout the task's success metric calls a success outranks every other, and is the mean whatever its return"},
+      {"learner", "elitist_prefers_standing", &s.learner.elitist_prefers_standing, "elitist mean: a rollout that did not fall (fall_metric) outranks every one that did, and a fall is never the mean"},
       {"learner", "elite_from_evaluations", &s.learner.elite_from_evaluations, "elitist mean preferring success: an evaluation of the mean policy the task calls a success is an elite candidate like a rollout"},
       {"learner", "elite_variance_floor", &s.learner.elite_variance_floor,
        "elitist mean in force: the variance floor once the mean is the (successful) elite (0 = variance_floor)"},
@@ -322,11 +324,14 @@ void validate(const Settings& s) {
           "setting learner.elitist_min_return needs learner.elitist_mean = true");
   require(s.learner.guard_fraction > 0.0 || !s.learner.guard_prefers_success,
           "setting learner.guard_prefers_success needs learner.guard_fraction > 0");
-  require(s.learner.guard_fraction > 0.0 || s.learner.guard_fall_metric.empty(),
-          "setting learner.guard_fall_metric needs learner.guard_fraction > 0");
-  require(std::isfinite(s.learner.guard_fall_below), "setting learner.guard_fall_below must be a finite number");
-  require(!s.learner.guard_fall_metric.empty() || s.learner.guard_fall_below == 0.0,
-          "setting learner.guard_fall_below needs learner.guard_fall_metric");
+  require(std::isfinite(s.learner.fall_below), "setting learner.fall_below must be a finite number");
+  require(!s.learner.fall_metric.empty() || s.learner.fall_below == 0.0, "setting learner.fall_below needs learner.fall_metric");
+  require(s.learner.fall_metric.empty() || s.learner.guard_prefers_standing || s.learner.elitist_prefers_standing,
+          "setting learner.fall_metric is read only by learner.guard_prefers_standing or learner.elitist_prefers_standing");
+  require(!s.learner.guard_prefers_standing || (s.learner.guard_fraction > 0.0 && !s.learner.fall_metric.empty()),
+          "setting learner.guard_prefers_standing needs learner.guard_fraction > 0 and learner.fall_metric");
+  require(!s.learner.elitist_prefers_standing || (s.learner.elitist_mean && !s.learner.fall_metric.empty()),
+          "setting learner.elitist_prefers_standing needs learner.elitist_mean = true and learner.fall_metric");
   require(s.learner.elitist_mean || !s.learner.elitist_prefers_success,
           "setting learner.elitist_prefers_success needs learner.elitist_mean = true");
   require(!s.learner.elite_from_evaluations || s.learner.elitist_prefers_success,

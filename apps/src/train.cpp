@@ -75,13 +75,13 @@ Rig build_rig(const Settings& s, const TrainOptions& opt) {
   }
 }
 
-// A guard metric the task does not report would never mark a fall: refuse it, naming what it does.
-void require_guard_metric(const Settings& s, const Rig& rig) {
-  const std::string& m = s.learner.guard_fall_metric;
+// A fall metric the task does not report would never mark a fall: refuse it, naming what it does.
+void require_fall_metric(const Settings& s, const Rig& rig) {
+  const std::string& m = s.learner.fall_metric;
   if (m.empty() || std::find(rig.metric_names.begin(), rig.metric_names.end(), m) != rig.metric_names.end()) return;
   std::string known;
   for (const auto& n : rig.metric_names) known += (known.empty() ? "" : ", ") + n;
-  throw CommandError(kExitUsage, "setting learner.guard_fall_metric: task " + s.run.task + " reports no metric \"" + m +
+  throw CommandError(kExitUsage, "setting learner.fall_metric: task " + s.run.task + " reports no metric \"" + m +
                                      "\" (it reports: " + (known.empty() ? "none" : known) + ")");
 }
 
@@ -158,7 +158,7 @@ RunSummary train(const TrainOptions& opt) {
     throw CommandError(kExitUsage, "run folder " + ro.folder.string() +
                                        " already holds a run: continue it with --resume, or choose another --out");
   Rig rig = build_rig(s, opt);
-  require_guard_metric(s, rig);
+  require_fall_metric(s, rig);
   std::unique_ptr<learner::Learner> l;
   try {
     l = make_learner(s, rig.shape);

@@ -59,6 +59,11 @@ RewardWeightedLearner::RewardWeightedLearner(Eigen::MatrixXd features, LatentPol
     throw std::invalid_argument("elite_miss_shrink must be in (0, 1]");
   if (options_.elite_from_evaluations && !(options_.elitist_mean && options_.elitist_prefers_success))
     throw std::invalid_argument("elite_from_evaluations needs elitist_mean and elitist_prefers_success");
+  if (!std::isfinite(options_.fall_below)) throw std::invalid_argument("fall_below must be finite");
+  if (options_.guard_prefers_standing && options_.fall_metric.empty())
+    throw std::invalid_argument("guard_prefers_standing needs a fall_metric");
+  if (options_.elitist_prefers_standing && !(options_.elitist_mean && !options_.fall_metric.empty()))
+    throw std::invalid_argument("elitist_prefers_standing needs elitist_mean and a fall_metric");
   if (options_.elite_miss_shrink < 1.0 && !(options_.elitist_mean && options_.guard_fraction > 0.0))
     throw std::invalid_argument("elite_miss_shrink < 1 needs elitist_mean and guard_fraction > 0");
   if (!(options_.elite_hit_share >= 0.0 && options_.elite_hit_share <= 1.0))
@@ -207,27 +212,29 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
   // A rejected policy (guard): this update starts from the best evaluated one instead.
   const LatentPolicy& from = restore_pending_ ? best_policy_ : policy_;
   // Elitist mean: the best rollout so far (this batch's usable ones against the record; the first
-  // of equal returns; with elitist_prefers_success a success first), kept aside until the update
-  // is known to succeed. Chosen before the EM step, whose variance limits depend on it.
+  // of equal returns; by elite_class() first: a success, then a stand, then a fall), kept aside
+  // until the update is known to succeed. Chosen before the EM step, whose variance limits depend
+  // on it. A fall never becomes the record (the record starts in the stand's class), so it is
+  // never the mean.
   double elite_return = elite_return_;
-  bool elite_success = elite_success_;
+  int best_class = elite_class_;
   const Eigen::MatrixXd* elite_theta = &elite_theta_;
   bool mean_is_elite = false;  // the mean below is the elite (a successful one with elitist_prefers_success)
   bool use_elite_mean = false;  // the mean below is set to the elite's Θ
   bool missed = false;         // elite_miss_shrink narrowed this update's exploration
   if (options_.elitist_mean) {
-    const bool rank_success = options_.elitist_prefers_success;
     for (const Rollout* r : valid) {
-      const bool success = rank_success && r->task_success;
-      if (outranks(success, r->total_return(), elite_success, elite_return, /*ties_win=*/false)) {
+      const int cls = elite_class(*r);
+      if (outranks(cls, r->total_return(), best_class, elite_return, /*ties_win=*/false)) {
         elite_return = r->total_return();
-        elite_success = success;
+        best_class = cls;
         elite_theta = &r->theta;
       }
     }
-    if (elite_theta->size() != 0 && (elite_success || elite_return >= options_.elitist_min_return)) {
+    const bool success = best_class == 2;
+    if (elite_theta->size() != 0 && (success || (best_class == 1 && elite_return >= options_.elitist_min_return))) {
       use_elite_mean = true;
-      mean_is_elite = elite_success || !rank_success;
+      mean_is_elite = success || !options_.elitist_prefers_success;
     }
   }
   variance_floor_in_force_ =
@@ -258,7 +265,7 @@ Result RewardWeightedLearner::update(const RolloutBatch& batch) {
   if (options_.elitist_mean && elite_theta != &elite_theta_) {
     elite_theta_ = *elite_theta;
     elite_return_ = elite_return;
-    elite_success_ = elite_success;
+    elite_class_ = best_class;
   }
   memory_.commit(valid);
   if (missed) ++elite_misses_;
@@ -291,10 +298,15 @@ void RewardWeightedLearner::restore_best() {
 
 int RewardWeightedLearner::guard_class(const EvaluationOutcome& evaluation) const {
   if (options_.guard_prefers_success && evaluation.task_success) return 2;
-  if (!options_.guard_fall_metric.empty()) {
-    const double* v = evaluation.metric(options_.guard_fall_metric);
-    if (v != nullptr && !(*v >= options_.guard_fall_below)) return 0;  // NaN counts as a fall
-  }
+  if (options_.guard_prefers_standing && metrics_say_fall(evaluation.metrics, options_.fall_metric, options_.fall_below))
+    return 0;
+  return 1;
+}
+
+int RewardWeightedLearner::elite_class(const Rollout& r) const {
+  if (options_.elitist_prefers_success && r.task_success) return 2;
+  if (options_.elitist_prefers_standing && metrics_say_fall(r.metrics, options_.fall_metric, options_.fall_below))
+    return 0;
   return 1;
 }
 
@@ -304,10 +316,10 @@ bool RewardWeightedLearner::observe_evaluation(const EvaluationOutcome& evaluati
   if (!std::isfinite(eval_return)) return false;
   // A successful evaluation as the elite (the ranking of update(): a success first, then by return).
   if (options_.elite_from_evaluations && task_success &&
-      outranks(true, eval_return, elite_success_, elite_return_, /*ties_win=*/false)) {
+      outranks(2, eval_return, elite_class_, elite_return_, /*ties_win=*/false)) {
     elite_theta_ = policy_.mean;
     elite_return_ = eval_return;
-    elite_success_ = true;
+    elite_class_ = 2;
   }
   if (!(options_.guard_fraction > 0.0)) return false;
   // Against the record: a better class (a success over a failure, a stand over a fall) wins

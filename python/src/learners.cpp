@@ -272,7 +272,7 @@ void bind_learners(py::module_& m) {
           py::arg("eval_return"), py::arg("now") = false, py::arg("task_success") = false,
           py::arg("metrics") = std::map<std::string, double>{},
           "Report a noise-free evaluation's return (and whether the task called it a success, read by "
-          "learner.guard_prefers_success, and the task's metrics by name, read by learner.guard_fall_metric); "
+          "learner.guard_prefers_success, and the task's metrics by name, read by learner.fall_metric); "
           "True when the guard rejects the policy (the next update starts from the best one seen; now=True "
           "goes back at once).")
       .def_property_readonly("name", [](PyLearner& l) { return l.get().name(); }, "The algorithm, e.g. 'PePPcEr (isotropic)'.")

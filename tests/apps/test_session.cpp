@@ -65,7 +65,7 @@ LoggedEpisode simulate(const EpisodeParams& ep, const TaskShape& shape, bool nan
   // A made-up judgement, for learner.elitist_prefers_success: every fifth episode "succeeds".
   // With only_evaluations_succeed, no sample does (for learner.elite_from_evaluations).
   const bool success = ep.episode_id % 5 == 2 && (ep.evaluation || !only_evaluations_succeed);
-  // And, for learner.guard_fall_metric, every fourth episode "falls".
+  // And, for learner.fall_metric, every fourth episode "falls".
   e.metrics = {{"sum_distance_m", sum}, {"success", success ? 1.0 : 0.0}, {"upright", ep.episode_id % 4 == 3 ? 0.0 : 1.0}};
   return e;
 }
@@ -230,7 +230,7 @@ TEST(LearningSession, TheSuccessOfEvaluationsReachesTheLearnerLiveAndInAReplay) 
   EXPECT_EQ(replayed.learner().mean_theta(), live.learner().mean_theta());
 }
 
-// The session hands the guard each evaluation's metrics: with learner.guard_fall_metric on a
+// The session hands the guard each evaluation's metrics: with learner.guard_prefers_standing on a
 // made-up "upright" metric, the rejections are those of the rule applied by hand to the log (a fall
 // ranks below every stand, then by return against half the record; a re-evaluation of the record's
 // own policy, or of the one the guard went back to at the end, replaces it), some of them falls that returned enough to pass the fraction; a replay
@@ -239,8 +239,9 @@ TEST(LearningSession, TheMetricsOfEvaluationsReachTheGuardLiveAndInAReplay) {
   Settings s = small_arm("peppcer");
   s.run.iterations = 12;
   s.learner.guard_fraction = 0.5;
-  s.learner.guard_fall_metric = "upright";
-  s.learner.guard_fall_below = 0.5;
+  s.learner.fall_metric = "upright";
+  s.learner.fall_below = 0.5;
+  s.learner.guard_prefers_standing = true;
   const TaskShape shape = task_shape(s);
   LearningSession live = make_session(s, shape);
   std::vector<LoggedEpisode> log;

@@ -203,27 +203,41 @@ TEST(Settings, TheGuardPrefersSuccessSettingIsCheckedAndReachesTheLearner) {
   EXPECT_TRUE(parse_settings(to_toml(s), "settings.toml").learner.guard_prefers_success);
 }
 
-// learner.guard_fall_metric / guard_fall_below: off by default, refused without the guard (and the
-// bar without the metric, or not a number), and what they are reach the learner and round-trip
-// through settings.toml.
-TEST(Settings, TheGuardFallMetricSettingsAreCheckedAndReachTheLearner) {
+// learner.fall_metric / fall_below with guard_prefers_standing and elitist_prefers_standing: off by
+// default; the bar refused without the metric or when not a number, the metric without a rule
+// that reads it, each rule without its mechanism or the metric; what they are reach the learner
+// and round-trip through settings.toml.
+TEST(Settings, TheFallSettingsAreCheckedAndReachTheLearner) {
   Settings s;
-  EXPECT_TRUE(reward_weighted_options_of(s).guard_fall_metric.empty());
-  apply_override(s, "learner.guard_fall_below=0.9");
-  EXPECT_NE(error_of([&] { validate(s); }).find("learner.guard_fall_below needs learner.guard_fall_metric"),
-            std::string::npos);
-  apply_override(s, "learner.guard_fall_metric=head_fraction");
-  EXPECT_NE(error_of([&] { validate(s); }).find("learner.guard_fall_metric needs learner.guard_fraction"),
+  EXPECT_TRUE(reward_weighted_options_of(s).fall_metric.empty());
+  EXPECT_FALSE(reward_weighted_options_of(s).guard_prefers_standing);
+  EXPECT_FALSE(reward_weighted_options_of(s).elitist_prefers_standing);
+  apply_override(s, "learner.fall_below=0.9");
+  EXPECT_NE(error_of([&] { validate(s); }).find("learner.fall_below needs learner.fall_metric"), std::string::npos);
+  apply_override(s, "learner.fall_metric=head_fraction");
+  EXPECT_NE(error_of([&] { validate(s); }).find("learner.fall_metric is read only by"), std::string::npos);
+  apply_override(s, "learner.guard_prefers_standing=true");
+  EXPECT_NE(error_of([&] { validate(s); }).find("learner.guard_prefers_standing needs learner.guard_fraction"),
             std::string::npos);
   apply_override(s, "learner.guard_fraction=0.5");
   validate(s);
-  EXPECT_EQ(reward_weighted_options_of(s).guard_fall_metric, "head_fraction");
-  EXPECT_EQ(reward_weighted_options_of(s).guard_fall_below, 0.9);
+  apply_override(s, "learner.elitist_prefers_standing=true");
+  EXPECT_NE(error_of([&] { validate(s); }).find("learner.elitist_prefers_standing needs learner.elitist_mean"),
+            std::string::npos);
+  apply_override(s, "learner.elitist_mean=true");
+  validate(s);
+  const auto o = reward_weighted_options_of(s);
+  EXPECT_EQ(o.fall_metric, "head_fraction");
+  EXPECT_EQ(o.fall_below, 0.9);
+  EXPECT_TRUE(o.guard_prefers_standing);
+  EXPECT_TRUE(o.elitist_prefers_standing);
   const Settings back = parse_settings(to_toml(s), "settings.toml");
-  EXPECT_EQ(back.learner.guard_fall_metric, "head_fraction");
-  EXPECT_EQ(back.learner.guard_fall_below, 0.9);
-  apply_override(s, "learner.guard_fall_below=nan");
-  EXPECT_NE(error_of([&] { validate(s); }).find("learner.guard_fall_below must be a finite number"), std::string::npos);
+  EXPECT_EQ(back.learner.fall_metric, "head_fraction");
+  EXPECT_EQ(back.learner.fall_below, 0.9);
+  EXPECT_TRUE(back.learner.guard_prefers_standing);
+  EXPECT_TRUE(back.learner.elitist_prefers_standing);
+  apply_override(s, "learner.fall_below=nan");
+  EXPECT_NE(error_of([&] { validate(s); }).find("learner.fall_below must be a finite number"), std::string::npos);
 }
 
 // learner.elite_from_evaluations: off by default, refused without the elitist mean that prefers

@@ -367,15 +367,16 @@ TEST(Train, BrokenInputGivesAClearMessageAndANonZeroExit) {
   EXPECT_NE(err.find("checksum"), std::string::npos) << err;
 }
 
-// learner.guard_fall_metric through the command: a metric the task does not report is refused by
+// learner.fall_metric through the command: a metric the task does not report is refused by
 // name before anything is written, with the task's own metrics listed; one it reports reaches the
 // run's guard (settings.toml keeps it, and with the arm's sum_distance_m under its median as a
 // "fall" the guard judges differently from the run without it).
-TEST(Train, TheGuardFallMetricMustBeOneTheTaskReportsAndReachesTheGuard) {
+TEST(Train, TheFallMetricMustBeOneTheTaskReportsAndReachesTheGuard) {
   const fs::path dir = fresh_dir("fall-metric");
   testing::internal::CaptureStderr();
   EXPECT_EQ(cli({"train", "--task", "arm-ik", "--out", (dir / "r").string(), "--set", "learner.guard_fraction=0.5",
-                 "--set", "learner.guard_fall_metric=head_fraction", "--set", "learner.guard_fall_below=0.9"}),
+                 "--set", "learner.fall_metric=head_fraction", "--set", "learner.fall_below=0.9",
+                 "--set", "learner.guard_prefers_standing=true"}),
             kExitUsage);
   const std::string err = testing::internal::GetCapturedStderr();
   EXPECT_NE(err.find("reports no metric \"head_fraction\""), std::string::npos) << err;
@@ -393,10 +394,11 @@ TEST(Train, TheGuardFallMetricMustBeOneTheTaskReportsAndReachesTheGuard) {
   std::sort(distances.begin(), distances.end());
   TrainOptions fall = guarded_small_arm(dir / "fall");
   fall.settings.learner.guard_fraction = 0.5;
-  fall.settings.learner.guard_fall_metric = "sum_distance_m";
-  fall.settings.learner.guard_fall_below = distances[distances.size() / 2];
+  fall.settings.learner.fall_metric = "sum_distance_m";
+  fall.settings.learner.fall_below = distances[distances.size() / 2];
+  fall.settings.learner.guard_prefers_standing = true;
   const RunSummary with = train(fall);
-  EXPECT_EQ(load_settings_file(dir / "fall" / "settings.toml").learner.guard_fall_metric, "sum_distance_m");
+  EXPECT_EQ(load_settings_file(dir / "fall" / "settings.toml").learner.fall_metric, "sum_distance_m");
   EXPECT_NE(read_whole_file(dir / "fall" / "curve.csv"), read_whole_file(dir / "plain" / "curve.csv"));
   EXPECT_NE(with.counters.guard_rejections, without.counters.guard_rejections);
 }

@@ -347,11 +347,11 @@ TEST(Learners, GuardPrefersSuccessRanksASuccessfulEvaluationAboveAnyFailedOne) {
   EXPECT_TRUE(off_b.observe_evaluation(0.4, true, true));
 }
 
-// guard_fall_metric: an evaluation whose metric is below the bar is a fall, ranked below every
+// guard_prefers_standing: an evaluation whose fall_metric is below the bar is a fall, ranked below every
 // one that is not (a fall that returned 4 times a stand, seed 1022 of stop 39, is rejected and the
 // next update starts from the stand), a success above both; within a class by return; a NaN metric
 // is a fall, a missing one is not; off, the metrics change nothing.
-TEST(Learners, GuardFallMetricRanksAFallBelowEveryStandAndASuccessAboveBoth) {
+TEST(Learners, GuardPrefersStandingRanksAFallBelowEveryStandAndASuccessAboveBoth) {
   const Eigen::MatrixXd phi = features(5, 10);
   rt::Rng init(4);
   const Toy toy{phi, random_matrix(init, 3, 5)};
@@ -359,8 +359,9 @@ TEST(Learners, GuardFallMetricRanksAFallBelowEveryStandAndASuccessAboveBoth) {
   o.common.rollouts_per_update = 8;
   o.common.guard_fraction = 0.5;
   PeppcerOptions fall_options = o;
-  fall_options.common.guard_fall_metric = "head_fraction";
-  fall_options.common.guard_fall_below = 0.9;
+  fall_options.common.fall_metric = "head_fraction";
+  fall_options.common.fall_below = 0.9;
+  fall_options.common.guard_prefers_standing = true;
   fall_options.common.guard_prefers_success = true;
   const auto stand = [](double r, double head) { return EvaluationOutcome{r, false, {{"x", 7.0}, {"head_fraction", head}}}; };
   const LatentPolicy start = random_initial_policy(Eigen::MatrixXd::Zero(3, 5), 2, 0.05, 0.2, 5);
@@ -399,7 +400,7 @@ TEST(Learners, GuardFallMetricRanksAFallBelowEveryStandAndASuccessAboveBoth) {
   ASSERT_TRUE(guarded.update(batch_of(guarded, toy, rng_b, 8)).ok);
   EXPECT_TRUE(guarded.observe_evaluation(stand(0.5, 1.0), true));  // at the run's end: back at once
   EXPECT_EQ(guarded.guard_restores(), 4u);
-  // Without a fall metric the metrics change nothing: the outcome and the two-argument form agree.
+  // Without guard_prefers_standing the metrics change nothing: the outcome and the two-argument form agree.
   Peppcer off_a(phi, start, o), off_b(phi, start, o);
   EXPECT_FALSE(off_a.observe_evaluation(1.0, false));
   EXPECT_FALSE(off_b.observe_evaluation(stand(1.0, 0.1), false));
@@ -737,6 +738,53 @@ TEST(Learners, ElitistPrefersSuccessTakesTheBestSuccessfulRolloutOnceThereIsOne)
   }
   EXPECT_TRUE(elite_was_not_the_best) << "the best successful rollout must differ from the best one for the test to mean anything";
   EXPECT_EQ(plain.policy().mean, best_any_theta);  // without the option: the best return
+}
+
+// elitist_prefers_standing: a rollout whose fall_metric is under the bar never becomes the elite.
+// Told batches whose best-returning rollout always falls, the mean is the best-returning rollout
+// that stood (brute force over every rollout told), and while none has stood, the EM's own step
+// (the paper's, from the same policy and batch); without the option, the best-returning fall.
+TEST(Learners, ElitistPrefersStandingNeverTakesAFallAsTheMean) {
+  ElitistToy t;
+  const Eigen::MatrixXd& phi = t.phi;
+  PeppcerOptions standing = t.elitist_options;
+  standing.common.fall_metric = "head_fraction";
+  standing.common.fall_below = 0.9;
+  standing.common.elitist_prefers_standing = true;
+  Peppcer prefers(phi, t.start, standing), plain(phi, t.start, t.elitist_options);
+  rt::Rng rng(23);
+  double best_stand = -std::numeric_limits<double>::infinity(), best_any = best_stand;
+  Eigen::MatrixXd best_stand_theta, best_any_theta;
+  for (int update = 0; update < 5; ++update) {
+    RolloutBatch batch = batch_of(prefers, t.toy, rng, 10);
+    std::size_t batch_best = 0;
+    for (std::size_t i = 1; i < batch.size(); ++i)
+      if (batch[i].total_return() > batch[batch_best].total_return()) batch_best = i;
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+      const bool fell = update == 0 || i == batch_best || i % 4 == 0;
+      batch[i].metrics = {{"head_fraction", fell ? 0.2 : 1.0}};
+      if (!fell && batch[i].total_return() > best_stand) {
+        best_stand = batch[i].total_return();
+        best_stand_theta = batch[i].theta;
+      }
+    }
+    track_best(batch, best_any, best_any_theta);
+    Peppcer paper_step(phi, prefers.policy(), t.o);
+    ASSERT_TRUE(paper_step.update(batch).ok);
+    ASSERT_TRUE(prefers.update(batch).ok);
+    ASSERT_TRUE(plain.update(batch).ok);
+    if (update == 0) {
+      EXPECT_EQ(prefers.policy().mean, paper_step.policy().mean);  // nothing stood: no elite
+      EXPECT_EQ(prefers.elite_return(), -std::numeric_limits<double>::infinity());
+    } else {
+      EXPECT_EQ(prefers.policy().mean, best_stand_theta) << "update " << update;
+      EXPECT_EQ(prefers.elite_return(), best_stand) << "update " << update;
+      EXPECT_LT(best_stand, best_any) << "update " << update;
+    }
+    EXPECT_EQ(prefers.policy().projection, paper_step.policy().projection) << "update " << update;
+    EXPECT_EQ(prefers.policy().variance, paper_step.policy().variance) << "update " << update;
+    EXPECT_EQ(plain.policy().mean, best_any_theta) << "update " << update;  // without it: the best fall
+  }
 }
 
 // elite_from_evaluations: a successful evaluation of the mean policy is an elite candidate. Told

@@ -124,11 +124,11 @@ def test_every_algorithm_of_the_command_learns_from_python():
 
 
 def test_the_guard_reads_the_fall_metric_passed_from_python():
-    """observe_evaluation(metrics=...) reaches learner.guard_fall_metric: after a stand, an evaluation
+    """observe_evaluation(metrics=...) reaches learner.fall_metric: after a stand, an evaluation
     that returns twice as much but whose head_fraction is under the bar is rejected, and the same
     evaluation without the metric (or above the bar) is not."""
-    s = small_arm_settings(**{"learner.guard_fraction": 0.5, "learner.guard_fall_metric": "head_fraction",
-                              "learner.guard_fall_below": 0.9})
+    s = small_arm_settings(**{"learner.guard_fraction": 0.5, "learner.fall_metric": "head_fraction",
+                              "learner.fall_below": 0.9, "learner.guard_prefers_standing": True})
     verdicts = []
     for metrics in ({"head_fraction": 0.4}, {}, {"head_fraction": 0.95}):
         learner = lsps.Learner(s)

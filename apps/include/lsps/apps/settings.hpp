@@ -60,11 +60,13 @@ struct LearnerSettings {
   // RewardWeightedOptions::guard_prefers_success: the guard ranks an evaluation the task called a
   // success above every one it did not (needs guard_fraction > 0).
   bool guard_prefers_success = false;
-  // RewardWeightedOptions::guard_fall_metric / guard_fall_below: an evaluation whose task metric of
-  // that name is below the bar is a fall, ranked by the guard below every one that is not ("" = off;
-  // needs guard_fraction > 0 and a metric the task reports, e.g. nao-stand's head_fraction).
-  std::string guard_fall_metric;
-  double guard_fall_below = 0.0;
+  // RewardWeightedOptions::fall_metric / fall_below: an episode whose task metric of that name is
+  // below the bar is a fall ("" = none; a metric the task reports, e.g. nao-stand's head_fraction),
+  // for guard_prefers_standing (the guard ranks an evaluation that stood above one that fell) and
+  // elitist_prefers_standing (the elite: a fall is never the mean).
+  std::string fall_metric;
+  double fall_below = 0.0;
+  bool guard_prefers_standing = false;
   // Learning rate of the exploration's size (1 = the paper's EM; learner/README.md): the same
   // learners as the guard.
   double exploration_rate = 1.0;
@@ -75,6 +77,7 @@ struct LearnerSettings {
   // RewardWeightedOptions::elitist_prefers_success: with elitist_mean, a rollout the task called a
   // success (its "success" metric) outranks every other and is the mean whatever its return.
   bool elitist_prefers_success = false;
+  bool elitist_prefers_standing = false;  // RewardWeightedOptions::elitist_prefers_standing (fall_metric above)
   // RewardWeightedOptions::elite_from_evaluations: with elitist_prefers_success, an evaluation the
   // task called a success is an elite candidate like a rollout.
   bool elite_from_evaluations = false;

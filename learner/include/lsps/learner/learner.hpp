@@ -25,13 +25,7 @@ using EpisodeParams = rt::EpisodeParams<Cap>;
 struct EvaluationOutcome {
   double eval_return = 0.0;
   bool task_success = false;  // the task's success metric (kSuccessMetricName) said so
-  std::vector<std::pair<std::string, double>> metrics;  // the task's episode metrics (may be empty)
-  // The metric `name`, or nothing when the task did not report it.
-  const double* metric(const std::string& name) const {
-    for (const auto& [n, v] : metrics)
-      if (n == name) return &v;
-    return nullptr;
-  }
+  EpisodeMetrics metrics;      // the task's episode metrics (may be empty)
 };
 
 class Learner {
@@ -75,7 +69,7 @@ class Learner {
     return observe_evaluation(eval_return, now);
   }
   // The same, with the evaluation's episode metrics as the task reported them (name, value), for a
-  // guard that reads one (RewardWeightedOptions::guard_fall_metric). What the session calls; by
+  // guard that reads one (RewardWeightedOptions::fall_metric). What the session calls; by
   // default the metrics are ignored (the three-argument form above).
   virtual bool observe_evaluation(const EvaluationOutcome& evaluation, bool now) {
     return observe_evaluation(evaluation.eval_return, evaluation.task_success, now);

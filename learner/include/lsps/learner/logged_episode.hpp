@@ -1,7 +1,7 @@
 // One episode as the run folder keeps it (dynamic Eigen, learner side of the handoff): the
 // learner's own record of it (learner::Rollout: Θ, the noise Z and E it was drawn with, the
 // actions, the rewards, the flags) and what only the run folder needs besides (the commanded and
-// measured joints, the task's metrics, how the schedule treated it). One record type on the
+// measured joints, how the schedule treated it). One record type on the
 // learner's side: a LoggedEpisode is a Rollout with more, so what the learner learns from is the
 // very object the log holds (rollout()), not a copy made by a second conversion.
 #pragma once
@@ -39,8 +39,8 @@ inline bool metrics_say_success(const std::vector<std::pair<std::string, double>
 struct LoggedEpisode : Rollout {
   // From Rollout: theta (D × P), latent_z (P × N; 0 columns for PoWER/CMA-ES/evaluation), noise_e
   // (D × P), actions (D × T, column t is a_t = Θ φ_t; the log file stores it T × D), rewards (T),
-  // terminal_reward, episode_id, policy_version, completed, aborted, reward_nonfinite,
-  // total_return().
+  // terminal_reward, episode_id, policy_version, completed, aborted, reward_nonfinite, task_success,
+  // metrics (task-defined, e.g. head_height_m), total_return(), metric().
   EpisodeKind kind = EpisodeKind::kSample;
   bool rejected = false;          // not given to the learner (aborted or non-finite)
   std::uint64_t iteration = 0;    // the update this episode belongs to (0-based)
@@ -50,16 +50,10 @@ struct LoggedEpisode : Rollout {
   Eigen::MatrixXd q_meas_rad; // T × D
   Eigen::VectorXd start_q_cmd_rad;  // D
   std::uint32_t position_clamps = 0, velocity_clamps = 0, nonfinite_actions = 0;
-  std::vector<std::pair<std::string, double>> metrics;  // task-defined (e.g. head_height_m)
 
   LoggedEpisode() { completed = false; }  // a default LoggedEpisode ran nothing yet
 
   bool usable() const { return completed && !aborted && !reward_nonfinite && std::isfinite(total_return()); }
-  double metric(const std::string& name, double fallback = 0.0) const {
-    for (const auto& [n, v] : metrics)
-      if (n == name) return v;
-    return fallback;
-  }
   // Rollout::task_success from the metrics (call after they are filled in: the session does on
   // accept, the rollout log's reader on decode).
   void derive_task_success() { task_success = metrics_say_success(metrics); }

@@ -44,17 +44,21 @@ struct RewardWeightedOptions {
   // guard kept that fall as its record and rejected the stand at every later evaluation, and the
   // run (seed 104) went back to the fall at its end.
   bool guard_prefers_success = false;
-  // With guard_fraction > 0 and a name: an evaluation whose task metric of that name is below
-  // guard_fall_below is a fall, and the guard ranks it below every evaluation that is not (a
-  // success, with guard_prefers_success, above both; within each class by return). So a fall
-  // never displaces a record that stood, and once one has stood, a fall is rejected whatever it
-  // returned. An evaluation without the metric is not a fall. "" = off. Why: with
-  // nao.hold_mean_share = 1 a fall that lifts the right sole on its way down returns more than a
-  // stand with the foot still down (it scores the hold before it toppled), so before the first
-  // success the guard kept such a fall as its record, and the runs went on from falls (stop 39:
-  // seed 1022 never succeeded; 28 of 80 runs had a mean on the floor before their first success).
-  std::string guard_fall_metric;
-  double guard_fall_below = 0.0;
+  // A fall, as the task reports it: an episode whose metric of this name is below fall_below (or
+  // NaN; an episode without the metric is no fall; "" = no falls). Read only by
+  // guard_prefers_standing and elitist_prefers_standing. Why: with nao.hold_mean_share = 1 a fall
+  // that lifts the right sole on its way down returns more than a stand with the foot still down
+  // (it scores the part of the hold before it toppled: 0.032 with the head ending at 0.13 of
+  // standing), so by return alone the guard kept such falls as its record and the elitist mean
+  // took one as the mean (stop 40: 22 of 80 runs had a mean that did not stand returning more than
+  // elitist_min_return before their first success; their median first success 180, against 120).
+  std::string fall_metric;
+  double fall_below = 0.0;
+  // With guard_fraction > 0 and a fall_metric: the guard ranks an evaluation that stood above every
+  // one that fell, whatever their returns (a success, with guard_prefers_success, above both;
+  // within each class by return). So a fall never displaces a record that stood, and once one has
+  // stood a fall is rejected whatever it returned.
+  bool guard_prefers_standing = false;
   // Learning rate of the exploration's size, η in (0, 1] (1 = the paper's EM, which replaces it
   // with each update's estimate). Below 1, each joint's total exploration variance
   // v_j = ψ_j + Σ_k W_jk² moves only part of the way, geometrically: v_new = v_old^(1−η) v_EM^η,
@@ -101,6 +105,11 @@ struct RewardWeightedOptions {
   // fallen (with nao.hold_mean_share = 1 a fall that lifts the sole on the way down returns more
   // than a stand), and the mean went from the success to three falls in a row.
   bool elite_from_evaluations = false;
+  // With elitist_mean and a fall_metric: a rollout that stood outranks every one that fell (a
+  // success, with elitist_prefers_success, above both), and an elite that fell is never the mean
+  // whatever its return: the mean stays the EM's average until a rollout that stood returns
+  // elitist_min_return (or one succeeds).
+  bool elitist_prefers_standing = false;
   // With elitist_mean, once the mean is the elite (with elitist_prefers_success: a successful
   // elite): an update whose batch has no usable rollout returning at least guard_fraction × the
   // elite's return (a miss: every sample about the elite did much worse than it) does not take the
@@ -182,7 +191,7 @@ class RewardWeightedLearner : public Learner {
   // is a success).
   double elite_return() const { return elite_return_; }
   const Eigen::MatrixXd& elite_theta() const { return elite_theta_; }
-  bool elite_is_success() const { return elite_success_; }
+  bool elite_is_success() const { return elite_class_ == 2; }
 
   const LatentPolicy& policy() const { return policy_; }
   const Eigen::MatrixXd& features() const { return features_; }
@@ -222,10 +231,11 @@ class RewardWeightedLearner : public Learner {
   bool at_best_ = false;
   bool restore_pending_ = false;
   double best_eval_return_ = 0.0;
-  int best_eval_class_ = 0;  // the record's class: guard_class() of its evaluation
-  // The guard's class of an evaluation: 2 a success (guard_prefers_success), 0 a fall
-  // (guard_fall_metric), 1 otherwise; higher outranks lower whatever the returns.
+  int best_eval_class_ = 1;  // the record's class: guard_class() of its evaluation
+  // The classes of the ranking the guard and the elite share (higher outranks lower whatever the
+  // returns): 2 a success (where success is preferred), 0 a fall (where standing is), 1 otherwise.
   int guard_class(const EvaluationOutcome& evaluation) const;
+  int elite_class(const Rollout& r) const;
   LatentPolicy best_policy_;
   EliteMemory best_memory_;
   std::uint64_t guard_restores_ = 0;
@@ -236,7 +246,7 @@ class RewardWeightedLearner : public Learner {
   WeightedActions workspace_;  // each update's prepared data, kept so that its storage is reused
   double elite_return_ = -std::numeric_limits<double>::infinity();  // elitist_mean's record
   Eigen::MatrixXd elite_theta_;
-  bool elite_success_ = false;
+  int elite_class_ = 1;  // elite_class() of the elite (2: a success)
 };
 
 // Turns a batch into the weighted data of one update: drops aborted rollouts (counted in

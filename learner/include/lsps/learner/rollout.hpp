@@ -4,6 +4,8 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace lsps::learner {
@@ -12,6 +14,23 @@ namespace lsps::learner {
 // hal::kSuccessMetric, which the run library checks at compile time (the learner does not include
 // the hal).
 inline constexpr const char* kSuccessMetricName = "success";
+
+using EpisodeMetrics = std::vector<std::pair<std::string, double>>;  // (name, value), as the task reports them
+
+// The metric `name` of `metrics`, or `fallback` when the task did not report it.
+inline double metric_or(const EpisodeMetrics& metrics, const std::string& name, double fallback) {
+  for (const auto& [n, v] : metrics)
+    if (n == name) return v;
+  return fallback;
+}
+
+// Whether the task's metric `name` says the episode fell: below `below`, or NaN (a missing metric
+// is no fall; an empty name, none at all). RewardWeightedOptions::fall_metric's one rule.
+inline bool metrics_say_fall(const EpisodeMetrics& metrics, const std::string& name, double below) {
+  if (name.empty()) return false;
+  const double v = metric_or(metrics, name, below);
+  return !(v >= below);
+}
 
 struct Rollout {
   Eigen::MatrixXd theta;     // Θ (D × P) the episode executed: a_t = Θ φ_t
@@ -30,7 +49,11 @@ struct Rollout {
   // The task called the episode a success (its "success" metric, kSuccessMetricName, was >= 0.5).
   // False for a task without one. Only RewardWeightedOptions::elitist_prefers_success reads it.
   bool task_success = false;
+  // The task's episode metrics (e.g. head_fraction), for the rules that read one
+  // (RewardWeightedOptions::fall_metric); may be empty.
+  EpisodeMetrics metrics;
 
+  double metric(const std::string& name, double fallback = 0.0) const { return metric_or(metrics, name, fallback); }
   // R = Σ_t r_t + r_{T+1} (paper eq. 2).
   double total_return() const { return rewards.sum() + terminal_reward; }
 };
