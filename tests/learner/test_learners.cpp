@@ -296,16 +296,28 @@ TEST(Learners, ImportanceSamplingUsesTheBestK) {
 // guard_prefers_success: the guard ranks a successful evaluation above every failed one, whatever
 // the returns (the one-leg stand's fall that returned 4 times its stand, seed 104), and by return
 // within each class; off, the success flag changes nothing.
+// The toy of the guard's ranking tests: 3 joints, 5 features, batches of 8, the guard at half the best.
+struct GuardToy {
+  Eigen::MatrixXd phi = features(5, 10);
+  rt::Rng init{4};
+  Toy toy{phi, random_matrix(init, 3, 5)};
+  PeppcerOptions o = [] {
+    PeppcerOptions p = peppcer_options();
+    p.common.rollouts_per_update = 8;
+    p.common.guard_fraction = 0.5;
+    return p;
+  }();
+  LatentPolicy start = random_initial_policy(Eigen::MatrixXd::Zero(3, 5), 2, 0.05, 0.2, 5);
+};
+
 TEST(Learners, GuardPrefersSuccessRanksASuccessfulEvaluationAboveAnyFailedOne) {
-  const Eigen::MatrixXd phi = features(5, 10);
-  rt::Rng init(4);
-  const Toy toy{phi, random_matrix(init, 3, 5)};
-  PeppcerOptions o = peppcer_options();
-  o.common.rollouts_per_update = 8;
-  o.common.guard_fraction = 0.5;
+  const GuardToy t;
+  const Eigen::MatrixXd& phi = t.phi;
+  const Toy& toy = t.toy;
+  const PeppcerOptions& o = t.o;
   PeppcerOptions prefers_options = o;
   prefers_options.common.guard_prefers_success = true;
-  const LatentPolicy start = random_initial_policy(Eigen::MatrixXd::Zero(3, 5), 2, 0.05, 0.2, 5);
+  const LatentPolicy& start = t.start;
   Peppcer plain(phi, start, o), prefers(phi, start, prefers_options);
   rt::Rng rng_a(8), rng_b(8);
   // Version 0 fails with a high return; the update's policy succeeds with a quarter of it.
@@ -352,19 +364,17 @@ TEST(Learners, GuardPrefersSuccessRanksASuccessfulEvaluationAboveAnyFailedOne) {
 // next update starts from the stand), a success above both; within a class by return; a NaN metric
 // is a fall, a missing one is not; off, the metrics change nothing.
 TEST(Learners, GuardPrefersStandingRanksAFallBelowEveryStandAndASuccessAboveBoth) {
-  const Eigen::MatrixXd phi = features(5, 10);
-  rt::Rng init(4);
-  const Toy toy{phi, random_matrix(init, 3, 5)};
-  PeppcerOptions o = peppcer_options();
-  o.common.rollouts_per_update = 8;
-  o.common.guard_fraction = 0.5;
+  const GuardToy t;
+  const Eigen::MatrixXd& phi = t.phi;
+  const Toy& toy = t.toy;
+  const PeppcerOptions& o = t.o;
   PeppcerOptions fall_options = o;
   fall_options.common.fall_metric = "head_fraction";
   fall_options.common.fall_below = 0.9;
   fall_options.common.guard_prefers_standing = true;
   fall_options.common.guard_prefers_success = true;
   const auto stand = [](double r, double head) { return EvaluationOutcome{r, false, {{"x", 7.0}, {"head_fraction", head}}}; };
-  const LatentPolicy start = random_initial_policy(Eigen::MatrixXd::Zero(3, 5), 2, 0.05, 0.2, 5);
+  const LatentPolicy& start = t.start;
   Peppcer plain(phi, start, o), guarded(phi, start, fall_options);
   rt::Rng rng_a(8), rng_b(8);
   EXPECT_FALSE(plain.observe_evaluation(stand(0.0025, 1.0), false));
