@@ -15,8 +15,8 @@ namespace lsps::learner {
 namespace {
 
 // The one ranking the elite and the guard share: a higher class outranks a lower one whatever the
-// returns (the elite's classes: a task success 1 over a failure 0, where the option ranks by
-// success; the guard's: guard_class()), and within a class the higher return wins. `ties_win`: an
+// returns (elite_class() and guard_class(): a success 2, a stand 1, a fall 0, each only where its
+// option ranks by it), and within a class the higher return wins. `ties_win`: an
 // equal return replaces the record (the guard, so a re-measured record follows its latest
 // evaluation); the elite keeps the first of equal returns.
 bool outranks(int cls, double value, int record_cls, double record_value, bool ties_win) {
