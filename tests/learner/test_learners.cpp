@@ -293,9 +293,6 @@ TEST(Learners, ImportanceSamplingUsesTheBestK) {
   EXPECT_LT((pw.policy().mean - ref.policy().mean).norm(), 1e-12);
 }
 
-// guard_prefers_success: the guard ranks a successful evaluation above every failed one, whatever
-// the returns (the one-leg stand's fall that returned 4 times its stand, seed 104), and by return
-// within each class; off, the success flag changes nothing.
 // The toy of the guard's ranking tests: 3 joints, 5 features, batches of 8, the guard at half the best.
 struct GuardToy {
   Eigen::MatrixXd phi = features(5, 10);
@@ -310,6 +307,20 @@ struct GuardToy {
   LatentPolicy start = random_initial_policy(Eigen::MatrixXd::Zero(3, 5), 2, 0.05, 0.2, 5);
 };
 
+// The guard sent `l` back: its next update on `batch` is, bit for bit, the update of a learner
+// started afresh from `record` (the toy's plain options) on the same batch.
+void expect_next_update_from(Peppcer& l, const GuardToy& t, const LatentPolicy& record, const RolloutBatch& batch) {
+  Peppcer from_record(t.phi, record, t.o);
+  ASSERT_TRUE(from_record.update(batch).ok);
+  ASSERT_TRUE(l.update(batch).ok);
+  EXPECT_EQ(l.policy().mean, from_record.policy().mean);
+  EXPECT_EQ(l.policy().projection, from_record.policy().projection);
+  EXPECT_EQ(l.policy().variance, from_record.policy().variance);
+}
+
+// guard_prefers_success: the guard ranks a successful evaluation above every failed one, whatever
+// the returns (the one-leg stand's fall that returned 4 times its stand, seed 104), and by return
+// within each class; off, the success flag changes nothing.
 TEST(Learners, GuardPrefersSuccessRanksASuccessfulEvaluationAboveAnyFailedOne) {
   const GuardToy t;
   const Eigen::MatrixXd& phi = t.phi;
@@ -331,14 +342,8 @@ TEST(Learners, GuardPrefersSuccessRanksASuccessfulEvaluationAboveAnyFailedOne) {
   // A failure after it, whatever it returns, is rejected, and the next update starts from the success.
   ASSERT_TRUE(prefers.update(batch_of(prefers, toy, rng_b, 8)).ok);
   EXPECT_TRUE(prefers.observe_evaluation(1.0, false, false));
-  const RolloutBatch batch = batch_of(prefers, toy, rng_b, 8);
-  Peppcer from_success(phi, success, o);
-  ASSERT_TRUE(from_success.update(batch).ok);
-  ASSERT_TRUE(prefers.update(batch).ok);
+  expect_next_update_from(prefers, t, success, batch_of(prefers, toy, rng_b, 8));
   EXPECT_EQ(prefers.guard_restores(), 1u);
-  EXPECT_EQ(prefers.policy().mean, from_success.policy().mean);
-  EXPECT_EQ(prefers.policy().projection, from_success.policy().projection);
-  EXPECT_EQ(prefers.policy().variance, from_success.policy().variance);
   // Among successes, by return: within the fraction kept, under it rejected, above it the record.
   EXPECT_FALSE(prefers.observe_evaluation(0.008, true, false));  // >= 0.5 x 0.015
   ASSERT_TRUE(prefers.update(batch_of(prefers, toy, rng_b, 8)).ok);
@@ -389,14 +394,8 @@ TEST(Learners, GuardPrefersStandingRanksAFallBelowEveryStandAndASuccessAboveBoth
   // A fall returning 4 times the stand: without the metric the record, with it rejected.
   EXPECT_FALSE(plain.observe_evaluation(stand(0.011, 0.4), false));
   EXPECT_TRUE(guarded.observe_evaluation(stand(0.011, 0.4), false));
-  const RolloutBatch batch = batch_of(guarded, toy, rng_b, 8);
-  Peppcer from_stand(phi, stood, o);
-  ASSERT_TRUE(from_stand.update(batch).ok);
-  ASSERT_TRUE(guarded.update(batch).ok);
+  expect_next_update_from(guarded, t, stood, batch_of(guarded, toy, rng_b, 8));
   EXPECT_EQ(guarded.guard_restores(), 1u);
-  EXPECT_EQ(guarded.policy().mean, from_stand.policy().mean);
-  EXPECT_EQ(guarded.policy().projection, from_stand.policy().projection);
-  EXPECT_EQ(guarded.policy().variance, from_stand.policy().variance);
   // A NaN metric is a fall; a missing one is not (and 0.0016 >= 0.5 x 0.003 is kept).
   EXPECT_TRUE(guarded.observe_evaluation(stand(1.0, std::nan("")), false));
   ASSERT_TRUE(guarded.update(batch_of(guarded, toy, rng_b, 8)).ok);
