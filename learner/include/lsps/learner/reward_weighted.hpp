@@ -51,7 +51,7 @@ struct RewardWeightedOptions {
   // (it scores the part of the hold before it toppled: 0.032 with the head ending at 0.13 of
   // standing), so by return alone the guard kept such falls as its record and the elitist mean
   // took one as the mean (stop 40: 22 of 80 runs had a mean that did not stand returning more than
-  // elitist_min_return before their first success; their median first success 180, against 120).
+  // elitist_min_return before their first success; their median first success 190, against 100).
   std::string fall_metric;
   double fall_below = 0.0;
   // With guard_fraction > 0 and a fall_metric: the guard ranks an evaluation that stood above every
