@@ -27,15 +27,6 @@ enum class EpisodeKind : std::uint32_t {
   kEvaluation = 1,  // the noise-free mean policy (the learning curve)
 };
 
-// Whether a task's episode metrics call the episode a success: kSuccessMetricName at >= 0.5 (false
-// for a task without that metric). The one rule for the learner's Rollout::task_success and the
-// run's time to skill.
-inline bool metrics_say_success(const std::vector<std::pair<std::string, double>>& metrics) {
-  for (const auto& [name, value] : metrics)
-    if (name == kSuccessMetricName && value >= 0.5) return true;
-  return false;
-}
-
 struct LoggedEpisode : Rollout {
   // From Rollout: theta (D × P), latent_z (P × N; 0 columns for PoWER/CMA-ES/evaluation), noise_e
   // (D × P), actions (D × T, column t is a_t = Θ φ_t; the log file stores it T × D), rewards (T),

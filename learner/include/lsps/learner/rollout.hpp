@@ -24,6 +24,15 @@ inline double metric_or(const EpisodeMetrics& metrics, const std::string& name, 
   return fallback;
 }
 
+// Whether a task's episode metrics call the episode a success: kSuccessMetricName at >= 0.5 (false
+// for a task without that metric). The one rule for the learner's Rollout::task_success and the
+// run's time to skill.
+inline bool metrics_say_success(const EpisodeMetrics& metrics) {
+  for (const auto& [name, value] : metrics)
+    if (name == kSuccessMetricName && value >= 0.5) return true;
+  return false;
+}
+
 // Whether the task's metric `name` says the episode fell: below `below`, or NaN (a missing metric
 // is no fall; an empty name, none at all). RewardWeightedOptions::fall_metric's one rule.
 inline bool metrics_say_fall(const EpisodeMetrics& metrics, const std::string& name, double below) {
