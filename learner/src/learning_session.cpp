@@ -74,16 +74,37 @@ bool LearningSession::next_episode(EpisodeParams& out) {
 
 LearningSession::Event LearningSession::replay(LoggedEpisode& e) {
   auto scratch = std::make_unique<EpisodeParams>();
+  bool continued = false;
   if (e.kind == EpisodeKind::kEvaluation) {
-    if (!eval_outstanding_ && !propose_evaluation(*scratch))
-      throw std::runtime_error("rollout log: episode " + std::to_string(e.episode_id) +
-                               " is an evaluation where these settings expect none");
+    if (!eval_outstanding_ && !propose_evaluation(*scratch)) {
+      // The end of a shorter run whose guard rejected its last update's policy: it went back at
+      // once and evaluated the restored policy. With more iterations the rejection would have
+      // waited for the next update, so that evaluation is not expected here; it is replayed as the
+      // shorter run did it (the restore now; with samples after the evaluation the learner already
+      // went back), and its Θ is checked against the restored mean in accept().
+      const bool ended_on_restore = guard_rejected_round_ == round_ && round_ > 0 && batch_.empty() &&
+                                    outstanding_samples_.empty();
+      if (!ended_on_restore)
+        throw std::runtime_error("rollout log: episode " + std::to_string(e.episode_id) +
+                                 " is an evaluation where these settings expect none");
+      learner_->restore_now();
+      eval_needed_ = true;
+      propose_evaluation(*scratch);
+      continued = true;
+    }
   } else if (outstanding_samples_.empty() && !propose_sample(*scratch)) {
     throw std::runtime_error("rollout log: episode " + std::to_string(e.episode_id) +
                              " is a sample beyond what these settings run (more iterations in the log?)");
   }
   next_id_ = std::max(next_id_, e.episode_id + 1);  // ids stay unique after the resume
-  return accept(e);
+  Event ev = accept(e);
+  if (continued) {
+    ev.continued_after_restore = true;
+    ev.message = "the run had ended after update " + std::to_string(round_) +
+                 " on the guard's restore (episode " + std::to_string(e.episode_id) +
+                 " evaluated the restored policy); it goes on from that policy";
+  }
+  return ev;
 }
 
 LearningSession::Event LearningSession::accept(LoggedEpisode& e) {
@@ -136,6 +157,7 @@ LearningSession::Event LearningSession::accept(LoggedEpisode& e) {
       const bool now = last || order_ == SampleOrder::kAfterEvaluation;
       if (usable && learner_->observe_evaluation(EvaluationOutcome{p.eval_return, e.task_success, e.metrics}, now)) {
         ++counters_.guard_rejections;
+        guard_rejected_round_ = round_;
         ev.guard_rejected = true;
         ev.guard_restored = now;
         ev.message = "guard: the mean policy of update " + std::to_string(round_) + " (episode " +

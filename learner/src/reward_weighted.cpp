@@ -339,11 +339,15 @@ bool RewardWeightedLearner::observe_evaluation(const EvaluationOutcome& evaluati
   const bool worse_class = cls < best_eval_class_;
   if (!worse_class && eval_return >= options_.guard_fraction * best_eval_return_) return false;
   restore_pending_ = true;
-  if (now) {
-    restore_best();
-    ++version_;
-    refresh_rt_policy();
-  }
+  if (now) restore_now();
+  return true;
+}
+
+bool RewardWeightedLearner::restore_now() {
+  if (!restore_pending_) return false;
+  restore_best();
+  ++version_;
+  refresh_rt_policy();
   return true;
 }
 

@@ -275,6 +275,9 @@ void bind_learners(py::module_& m) {
           "learner.guard_prefers_success, and the task's metrics by name, read by learner.fall_metric); "
           "True when the guard rejects the policy (the next update starts from the best one seen; now=True "
           "goes back at once).")
+      .def("restore_now", [](PyLearner& l) { return l.get().restore_now(); },
+           "Carry out a restore the guard has pending (observe_evaluation(now=False) answered True) at once, "
+           "as now=True would have: the version advances. False when none is pending.")
       .def_property_readonly("name", [](PyLearner& l) { return l.get().name(); }, "The algorithm, e.g. 'PePPcEr (isotropic)'.")
       .def_property_readonly("version", [](PyLearner& l) { return l.get().version(); },
                              "Policy changes so far (updates and guard restores).")

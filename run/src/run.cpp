@@ -224,7 +224,11 @@ Run::Run(Rig& rig, std::unique_ptr<learner::Learner> learner, const RunOptions& 
       }
       for (std::size_t k = 0; k < scan.prefix_records; ++k) {
         learner::LoggedEpisode e = scan.episodes[k];
-        s.session->replay(e);
+        const learner::LearningSession::Event ev = s.session->replay(e);
+        if (ev.continued_after_restore) {
+          s.events->line("resume: " + ev.message);
+          s.progress->message("lsps: " + ev.message);
+        }
         s.prior_wall_s = e.wall_s;
       }
       s.summary.damaged_regions = scan.damaged.size();

@@ -395,6 +395,93 @@ TEST(LearningSession, TheGuardEndsTheRunOnTheBestEvaluatedPolicyAndReplaysExactl
   }
 }
 
+// A finished run that ended on the guard's restore (its last update's policy rejected, the learner
+// back at once, the restored policy evaluated again) goes on with more iterations, in both sample
+// orders: the replay ends on the policy the shorter run ended with (the best evaluation's Θ, from
+// its log), the new samples come from that version, and a resume of the longer run, cut anywhere,
+// rebuilds it exactly. Without the restore in the replay the extra evaluation's Θ is not the
+// mean (the replay throws).
+TEST(LearningSession, ARunThatEndedOnTheGuardsRestoreGoesOnFromThatPolicyWithMoreIterations) {
+  for (const SampleOrder order : {SampleOrder::kWithEvaluation, SampleOrder::kAfterEvaluation}) {
+    SCOPED_TRACE(order == SampleOrder::kWithEvaluation ? "samples with the evaluation" : "samples after it");
+    Settings s = small_arm("peppcer");
+    s.policy.initial_variance = 0.2;  // large steps: some updates make the mean policy worse
+    s.learner.guard_fraction = 1.0;   // every evaluation below the best so far is rejected
+    const TaskShape shape = task_shape(s);
+    // The shortest run of this seed that ends on a restore: one more evaluation than rounds.
+    std::vector<LoggedEpisode> log;
+    int short_iterations = 0;
+    std::uint64_t short_version = 0;
+    Eigen::MatrixXd short_mean;
+    for (int n = 1; n <= 12 && short_iterations == 0; ++n) {
+      s.run.iterations = n;
+      LearningSession run = make_session(s, shape, order);
+      log.clear();
+      run_live(run, shape, log);
+      const auto evaluations = std::count_if(log.begin(), log.end(), [](const LoggedEpisode& e) {
+        return e.kind == EpisodeKind::kEvaluation;
+      });
+      if (evaluations == n + 2) {
+        short_iterations = n;
+        short_version = run.learner().version();
+        short_mean = run.learner().mean_theta();
+      }
+    }
+    ASSERT_GT(short_iterations, 0) << "no run of up to 12 iterations ended on a restore";
+    // From the log alone: the run ended on its best evaluation's Θ.
+    double best = -1e300;
+    Eigen::MatrixXd best_theta;
+    for (const auto& e : log)
+      if (e.kind == EpisodeKind::kEvaluation && e.total_return() > best) {
+        best = e.total_return();
+        best_theta = e.theta;
+      }
+    EXPECT_EQ(short_mean, best_theta);
+    EXPECT_EQ(log.back().kind, EpisodeKind::kEvaluation);
+    EXPECT_EQ(log.back().theta, best_theta);
+
+    s.run.iterations = short_iterations + 3;
+    LearningSession longer = make_session(s, shape, order);
+    std::vector<LoggedEpisode> episodes;
+    int continued = 0;
+    for (LoggedEpisode e : log) {
+      LearningSession::Event ev;
+      ASSERT_NO_THROW(ev = longer.replay(e)) << "episode " << e.episode_id;
+      continued += ev.continued_after_restore;
+      episodes.push_back(e);
+    }
+    EXPECT_EQ(continued, 1);
+    EXPECT_EQ(longer.learner().mean_theta(), short_mean);
+    EXPECT_EQ(longer.learner().version(), short_version);
+    run_live(longer, shape, episodes);
+    ASSERT_TRUE(longer.done());
+    EXPECT_EQ(longer.round(), short_iterations + 3);
+    ASSERT_GT(episodes.size(), log.size());
+    EXPECT_EQ(episodes[log.size()].kind, EpisodeKind::kSample);
+    EXPECT_EQ(episodes[log.size()].policy_version, short_version);
+    // The longer run resumes exactly, cut where it went on from the shorter one or later. (Cut
+    // before the shorter run's last evaluation, a resume is the run a larger N from the start gives.)
+    for (std::size_t cut : {log.size(), log.size() + 3, episodes.size() - 1}) {
+      SCOPED_TRACE("cut after " + std::to_string(cut) + " episodes");
+      LearningSession resumed = make_session(s, shape, order);
+      std::vector<LoggedEpisode> again(episodes.begin(), episodes.begin() + static_cast<std::ptrdiff_t>(cut));
+      for (LoggedEpisode e : again) ASSERT_NO_THROW(resumed.replay(e));
+      run_live(resumed, shape, again);
+      ASSERT_EQ(again.size(), episodes.size());
+      EXPECT_EQ(resumed.learner().mean_theta(), longer.learner().mean_theta());
+      EXPECT_EQ(resumed.learner().version(), longer.learner().version());
+      expect_same_history(longer, resumed);
+    }
+    // A log that does not end on a restore still refuses an evaluation nobody expects.
+    std::vector<LoggedEpisode> forged(episodes.begin(), episodes.begin() + static_cast<std::ptrdiff_t>(log.size() + 1));
+    forged.push_back(log.back());  // an evaluation in the middle of a round's samples
+    LearningSession refuses = make_session(s, shape, order);
+    std::size_t k = 0;
+    for (; k + 1 < forged.size(); ++k) refuses.replay(forged[k]);
+    EXPECT_THROW(refuses.replay(forged[k]), std::runtime_error);
+  }
+}
+
 // SampleOrder::kAfterEvaluation: no sample of a round is proposed before the round's evaluation is
 // in, and a round whose policy the guard rejects is sampled around the best evaluated policy (a
 // new version, the learner went back at once). Each round's samples carry the version its

@@ -305,6 +305,48 @@ TEST(Train, WithSamplesAfterTheEvaluationARejectedRoundIsSampledAroundTheBestPol
   EXPECT_NE(read_whole_file(dir / "events.log").find("which this round's samples come from"), std::string::npos);
 }
 
+TEST(Train, AFinishedRunThatEndedOnTheGuardsRestoreIsExtendedByResumeFromThePolicyItEndedWith) {
+  // The guard test's small arm, run for 1, 2, ... iterations until a run ends on a restore (one
+  // more evaluation than rounds: the restored policy's). `lsps train --resume DIR --iterations N`
+  // with a larger N goes on from the policy that run ended with: events.log says so, and the first
+  // new sample's Θ is M + W Zᵀ + E of that policy file (its logged Z and E).
+  const fs::path root = fresh_dir("extend_after_restore");
+  fs::path dir;
+  int n = 0;
+  for (int k = 1; k <= 12 && n == 0; ++k) {
+    TrainOptions o = guarded_small_arm(root / std::to_string(k));
+    o.settings.run.iterations = k;
+    ASSERT_TRUE(train(o).finished);
+    const fs::path out = o.settings.run.output;
+    const RolloutLogScan scan = scan_rollout_log(out / "rollouts.lsrl");
+    const auto evaluations = std::count_if(scan.episodes.begin(), scan.episodes.end(), [](const LoggedEpisode& e) {
+      return e.kind == EpisodeKind::kEvaluation;
+    });
+    if (evaluations == k + 2) {
+      n = k;
+      dir = out;
+    }
+  }
+  ASSERT_GT(n, 0) << "no run of up to 12 iterations ended on a restore";
+  const PolicyFile ended = read_policy_file(dir / "policy.lsps");
+  const std::size_t old_records = scan_rollout_log(dir / "rollouts.lsrl").episodes.size();
+  ASSERT_EQ(cli({"train", "--resume", dir.string(), "--iterations", std::to_string(n + 3), "-q"}), 0);
+  EXPECT_NE(read_whole_file(dir / "events.log").find("goes on from that policy"), std::string::npos);
+  const auto j = nlohmann::json::parse(read_whole_file(dir / "summary.json"));
+  EXPECT_EQ(j["iterations_done"].get<int>(), n + 3) << j.dump();
+  const RolloutLogScan scan = scan_rollout_log(dir / "rollouts.lsrl");
+  ASSERT_TRUE(scan.damaged.empty());
+  ASSERT_GT(scan.episodes.size(), old_records);
+  const LoggedEpisode& first = scan.episodes[old_records];
+  EXPECT_EQ(first.kind, EpisodeKind::kSample);
+  EXPECT_EQ(first.policy_version, ended.version);
+  const LatentPolicy& p = read_policy_file(policy_path(dir, ended.version)).policy;
+  EXPECT_EQ(p.mean, ended.policy.mean);
+  const Eigen::MatrixXd composed = p.mean + p.projection * first.latent_z.transpose() + first.noise_e;
+  EXPECT_LT((composed - first.theta).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_GT(read_policy_file(dir / "policy.lsps").version, ended.version);
+}
+
 TEST(Train, ASilentBusAtStartIsAClearErrorWithExitCode3) {
   const fs::path dir = fresh_dir("silent");
   const RigFactory silent = [](const Settings& s) {

@@ -143,3 +143,30 @@ def test_the_guard_reads_the_fall_metric_passed_from_python():
         learner.update(batch)  # a new policy: its evaluation is judged against the record
         verdicts.append(learner.observe_evaluation(2.0, metrics=metrics))
     assert verdicts == [True, False, False]
+
+
+def test_restore_now_carries_out_the_guards_deferred_restore():
+    """After observe_evaluation(now=False) rejects a policy, restore_now() goes back to the
+    recorded policy at once (its mean, read before the update) and advances the version; with
+    nothing pending it does nothing."""
+    s = small_arm_settings(**{"learner.guard_fraction": 0.5})
+    learner = lsps.Learner(s)
+    Phi = learner.shape.features_pt
+    task = lsps.CircleTracking(s["arm.joints"], s["arm.steps"])
+    rng = lsps.Rng(5)
+    recorded = learner.mean_theta().copy()
+    assert not learner.observe_evaluation(1.0)
+    assert not learner.restore_now()
+    batch = []
+    for _ in range(learner.rollouts_per_update):
+        p = learner.propose(rng)
+        batch.append(p.rollout(task.rewards(p.theta @ Phi)))
+    learner.update(batch)
+    updated_version = learner.version
+    assert not (learner.mean_theta() == recorded).all()
+    assert learner.observe_evaluation(0.1)  # under half the record: rejected, the restore deferred
+    assert learner.version == updated_version
+    assert learner.restore_now()
+    assert learner.version == updated_version + 1
+    assert (learner.mean_theta() == recorded).all()
+    assert not learner.restore_now()

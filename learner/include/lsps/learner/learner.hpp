@@ -75,6 +75,13 @@ class Learner {
     return observe_evaluation(evaluation.eval_return, evaluation.task_success, now);
   }
 
+  // A restore the guard decided while deferring it (observe_evaluation with `now` false answered
+  // true), carried out at once as `now` would have done it: the version advances. Returns false
+  // when none is pending (the default: a learner without a guard). The session calls it when a run
+  // that ended on such a restore is continued with more iterations (--resume --iterations N): the
+  // run goes on from the policy it ended with.
+  virtual bool restore_now() { return false; }
+
   // What the algorithm itself counts (name, count), beyond the session's counters: written into
   // the run's summary.json under "learner", so that a setting that acts only now and then can be
   // seen to have acted. Rebuilt with the learner's state when a run resumes (the episodes replay).

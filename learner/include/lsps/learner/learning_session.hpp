@@ -77,6 +77,8 @@ class LearningSession {
     bool guard_restored = false; // ... and the learner went back to the best policy at once (a new
                                  // version, to be saved): after the last update (then evaluated
                                  // again), or with SampleOrder::kAfterEvaluation
+    bool continued_after_restore = false;  // replay: a run that ended on the guard's restore goes on
+                                 // (more iterations than it was run with; message says so)
     std::string message;         // rejection or update error, for the log
   };
   // A finished episode, in the order episodes ran. Sets e.iteration and e.rejected. Throws
@@ -84,7 +86,11 @@ class LearningSession {
   // to these settings, or a bug).
   Event accept(LoggedEpisode& e);
   // Replaying a logged episode: proposes what the live run proposed at that point, checks that the
-  // log holds exactly that, and accepts it.
+  // log holds exactly that, and accepts it. A run that ended on the guard's restore (it rejected
+  // what was then the last update's policy, went back at once and evaluated the restored policy)
+  // can be replayed with more iterations: the restore is carried out where the shorter run did it,
+  // and the run goes on from the policy it ended with (not the run a larger N from the start gives:
+  // there the rejection waits for the next update).
   Event replay(LoggedEpisode& e);
 
   bool done() const;
@@ -118,6 +124,7 @@ class LearningSession {
   Eigen::MatrixXd outstanding_eval_;
   RolloutBatch batch_;
   int rejected_this_round_ = 0;
+  int guard_rejected_round_ = -1;  // the round whose evaluation the guard last rejected
   std::vector<IterationPoint> history_;
   SessionCounters counters_;
   double best_return_ = -std::numeric_limits<double>::infinity();

@@ -178,6 +178,7 @@ class RewardWeightedLearner : public Learner {
     return observe_evaluation(EvaluationOutcome{eval_return, task_success, {}}, now);
   }
   bool observe_evaluation(const EvaluationOutcome& evaluation, bool now) override;
+  bool restore_now() override;
   std::uint64_t guard_restores() const { return guard_restores_; }
   // Updates whose exploration elite_miss_shrink narrowed (a batch that missed the elite).
   std::uint64_t elite_misses() const { return elite_misses_; }
