@@ -74,6 +74,14 @@ TEST(FilmstripVisualizer, ReferenceMotionShowsTheRobotMoving) {
   ASSERT_EQ(r.frame_times_s.size(), 4u);
   EXPECT_DOUBLE_EQ(r.frame_times_s[1], 0.8);
   EXPECT_GE(r.episode.right_foot_min_m, 0.02);  // the motion lifts the foot (tested elsewhere too)
+  // Its X server is on a display nothing probes: hwloc (in mpiexec and every OpenMPI rank) opens
+  // :0 to :9 looking for GPUs, and its connection to a server that `import` had grabbed stalled an
+  // MPI run beside a filmstrip for a minute (the filmstrip's own first free number was :0).
+  std::ifstream shown(o.work_dir + "/xvfb.display");
+  std::string display;
+  shown >> display;
+  ASSERT_EQ(display.rfind(':', 0), 0u) << "display '" << display << "'";
+  EXPECT_GE(std::stoi(display.substr(1)), 10) << display;
 
   const Image img = decode_png(o.output_png, o.work_dir + "/strip.ppm");
   ASSERT_FALSE(img.rgb.empty()) << "could not decode " << o.output_png;

@@ -27,53 +27,89 @@ namespace {
 // Xvfb screen: larger than the visualizer's window so that nothing is clipped.
 constexpr int kScreenWidth_px = 1280, kScreenHeight_px = 1024;
 
-// An Xvfb of our own. -displayfd makes Xvfb pick a free display number and write it to a pipe
-// once it accepts clients, so there is neither a guessed number nor a guessed start-up delay.
+// An Xvfb of our own, on a display number nothing probes. -displayfd makes Xvfb write the number
+// to a pipe once it accepts clients, so there is no guessed start-up delay. Not the first free
+// number, which is :0 on a headless machine: hwloc (in mpiexec and every OpenMPI rank) opens
+// displays :0 to :9 to look for GPUs, and while `import` grabs our server such a connection
+// blocks, and with it the MPI job, until the grab ends (seen: an MPI run and a filmstrip
+// side by side both stalled for a minute). Numbers from kFirstDisplay, spread by pid so that
+// filmstrips side by side rarely try the same one; one already in use makes Xvfb exit at once,
+// and the next is tried.
+constexpr int kFirstDisplay = 100, kDisplayRange = 800, kDisplayTries = 24;
+
 class OwnXvfb {
  public:
   std::string start(const std::string& log_path, std::string& display) {
+    for (int k = 0; k < kDisplayTries; ++k) {
+      const int number = kFirstDisplay + static_cast<int>((::getpid() + 37 * k) % kDisplayRange);
+      const std::string error = start_on(number, log_path);
+      if (error.empty()) {
+        display = ":" + std::to_string(number);
+        return "";
+      }
+      if (error != "in use") return error;
+    }
+    return "Xvfb found no free display among " + std::to_string(kDisplayTries) + " tried (see " + log_path + ")";
+  }
+  ~OwnXvfb() { stop(); }
+
+ private:
+  // "" once Xvfb serves display `number`; "in use" if it exited without serving it.
+  std::string start_on(int number, const std::string& log_path) {
     int fds[2];
     if (::pipe(fds) != 0) return "pipe() failed";
     pid_ = ::fork();
     if (pid_ < 0) return "fork() failed";
     if (pid_ == 0) {
       ::close(fds[0]);
-      std::FILE* log = std::fopen(log_path.c_str(), "w");
+      std::FILE* log = std::fopen(log_path.c_str(), "a");
       if (log != nullptr) {
         ::dup2(::fileno(log), STDOUT_FILENO);
         ::dup2(::fileno(log), STDERR_FILENO);
       }
+      const std::string name = ":" + std::to_string(number);
       const std::string fd = std::to_string(fds[1]);
       const std::string screen =
           std::to_string(kScreenWidth_px) + "x" + std::to_string(kScreenHeight_px) + "x24";
-      ::execlp("Xvfb", "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", screen.c_str(),
+      ::execlp("Xvfb", "Xvfb", name.c_str(), "-displayfd", fd.c_str(), "-screen", "0", screen.c_str(),
                "-nolisten", "tcp", "+extension", "GLX", "-noreset", static_cast<char*>(nullptr));
       ::_exit(127);
     }
     ::close(fds[1]);
-    std::string number;
+    std::string said;
+    bool exited = false;
     pollfd p{fds[0], POLLIN, 0};
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(15);
     while (std::chrono::steady_clock::now() < deadline) {
       if (::poll(&p, 1, 200) <= 0) continue;
       char c = 0;
-      if (::read(fds[0], &c, 1) != 1) break;  // Xvfb exited
+      if (::read(fds[0], &c, 1) != 1) {  // Xvfb exited
+        exited = true;
+        break;
+      }
       if (c == '\n') break;
-      number += c;
+      said += c;
     }
     ::close(fds[0]);
-    if (number.empty()) return "Xvfb did not start (is xvfb installed? see " + log_path + ")";
-    display = ":" + number;
-    return "";
+    if (said == std::to_string(number)) return "";
+    int status = 0;
+    if (exited && ::waitpid(pid_, &status, 0) == pid_) {
+      pid_ = -1;
+      if (WIFEXITED(status) && WEXITSTATUS(status) == 127) return "Xvfb did not start (is xvfb installed? see " + log_path + ")";
+      return "in use";
+    }
+    stop();
+    return "Xvfb did not start (is xvfb installed? see " + log_path + ")";
   }
-  ~OwnXvfb() {
+
+  void stop() {
     if (pid_ <= 0) return;
     ::kill(pid_, SIGTERM);
     int status = 0;
     ::waitpid(pid_, &status, 0);
+    pid_ = -1;
   }
 
- private:
   pid_t pid_ = -1;
 };
 
@@ -219,6 +255,7 @@ std::string render_here(NaoSystem& sys, const std::vector<KeyFrame>& keys, const
   if (display.empty()) {
     const std::string error = xvfb.start(dir + "/xvfb.log", display);
     if (!error.empty()) return error;
+    std::ofstream(dir + "/xvfb.display") << display << "\n";  // which one (tests read it)
   }
   ScopedEnv display_env("DISPLAY", display);
   // Debian's Simbody looks for "simbody-visualizer_d" unless told the name.
