@@ -294,9 +294,16 @@ std::string render_here(NaoSystem& sys, const std::vector<KeyFrame>& keys, const
       const auto deadline = std::chrono::steady_clock::now() +
                             std::chrono::milliseconds(static_cast<int>(o.render_timeout_s * 1e3));
       viz.drawFrameNow(state);
-      std::this_thread::sleep_for(std::chrono::milliseconds(300));
-      if (!run_shell(import + shell_quote(grab) + " 2>/dev/null"))
-        return "grabbing the visualizer window failed (ImageMagick import; window " + title + ")";
+      // The first grab is retried until the render timeout: `import` fails at once while the
+      // window is not there yet (seen once beside a dozen MPI tests on 2 cores: a failed first
+      // grab after a minute's start-up).
+      for (;;) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(300));
+        if (run_shell(import + shell_quote(grab) + " 2>/dev/null")) break;
+        if (std::chrono::steady_clock::now() > deadline)
+          return "grabbing the visualizer window failed (ImageMagick import; window " + title + ")";
+        viz.drawFrameNow(state);
+      }
       int agreed = 0;
       while (agreed < agreements) {
         if (std::chrono::steady_clock::now() > deadline)
