@@ -42,24 +42,33 @@ class OwnXvfb {
   std::string start(const std::string& log_path, std::string& display) {
     for (int k = 0; k < kDisplayTries; ++k) {
       const int number = kFirstDisplay + static_cast<int>((::getpid() + 37 * k) % kDisplayRange);
-      const std::string error = start_on(number, log_path);
-      if (error.empty()) {
-        display = ":" + std::to_string(number);
-        return "";
+      switch (start_on(number, log_path)) {
+        case Outcome::kServing:
+          display = ":" + std::to_string(number);
+          return "";
+        case Outcome::kInUse:
+          continue;
+        case Outcome::kFailed:
+          return "Xvfb did not start (is xvfb installed? see " + log_path + ")";
       }
-      if (error != "in use") return error;
     }
     return "Xvfb found no free display among " + std::to_string(kDisplayTries) + " tried (see " + log_path + ")";
   }
   ~OwnXvfb() { stop(); }
 
  private:
-  // "" once Xvfb serves display `number`; "in use" if it exited without serving it.
-  std::string start_on(int number, const std::string& log_path) {
+  enum class Outcome { kServing, kInUse, kFailed };
+
+  // kInUse: Xvfb exited at once without serving `number` (another server has it).
+  Outcome start_on(int number, const std::string& log_path) {
     int fds[2];
-    if (::pipe(fds) != 0) return "pipe() failed";
+    if (::pipe(fds) != 0) return Outcome::kFailed;
     pid_ = ::fork();
-    if (pid_ < 0) return "fork() failed";
+    if (pid_ < 0) {
+      ::close(fds[0]);
+      ::close(fds[1]);
+      return Outcome::kFailed;
+    }
     if (pid_ == 0) {
       ::close(fds[0]);
       std::FILE* log = std::fopen(log_path.c_str(), "a");
@@ -91,15 +100,15 @@ class OwnXvfb {
       said += c;
     }
     ::close(fds[0]);
-    if (said == std::to_string(number)) return "";
+    if (said == std::to_string(number)) return Outcome::kServing;
     int status = 0;
     if (exited && ::waitpid(pid_, &status, 0) == pid_) {
       pid_ = -1;
-      if (WIFEXITED(status) && WEXITSTATUS(status) == 127) return "Xvfb did not start (is xvfb installed? see " + log_path + ")";
-      return "in use";
+      const bool not_run = WIFEXITED(status) && WEXITSTATUS(status) == 127;  // exec failed
+      return not_run ? Outcome::kFailed : Outcome::kInUse;
     }
     stop();
-    return "Xvfb did not start (is xvfb installed? see " + log_path + ")";
+    return Outcome::kFailed;
   }
 
   void stop() {
