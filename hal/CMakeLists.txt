@@ -7,6 +7,7 @@ add_library(lsps_hal
   src/can/error_frame.cpp
   src/can/frame_socket.cpp
   src/can/socketcan_bus.cpp
+  src/can/mit_joint_bus.cpp
   src/can/candump_log.cpp)
 add_library(lsps::hal ALIAS lsps_hal)
 target_include_directories(lsps_hal PUBLIC

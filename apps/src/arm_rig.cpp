@@ -34,8 +34,7 @@ Rig make_arm_rig(const Settings& s) {
     if (s.can.first_node_id + d - 1 > 255)
       throw SettingsError("CAN joint map: node ids can.first_node_id .. + arm.joints - 1 must be <= 255");
     Rig rig = arm_rig_base(s);
-    auto parts = std::make_shared<CanParts>();
-    auto bus = open_can_joints(s.can.interface, s.can.first_node_id, d, *parts);
+    auto bus = open_can_joints(s.can.interface, s.can.first_node_id, d);
     rig.model->reset_mode = rt::ResetMode::kRampToStart;
     rig.model->velocity_max_rad_s.setConstant(s.can.velocity_max_rad_s);
     rig.task = std::make_shared<sim::CircleTrackingTask>(d, t, s.can.kp, s.can.kd);
@@ -43,7 +42,6 @@ Rig make_arm_rig(const Settings& s) {
     rig.bus_counters = [probe] { return can_bus_counters(*probe); };
     rig.bus = std::move(bus);
     rig.lockstep = s.rt.clock != "steady";
-    rig.keepalive = parts;
     return rig;
   }
 #endif

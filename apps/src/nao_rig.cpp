@@ -31,7 +31,6 @@ using sim::NaoCanBus;
 using sim::SensorCounters;
 
 struct NaoCanParts {
-  CanParts joints;
   hal::can::RawCanSocket sensors;
   std::unique_ptr<CanSensorAccess> source;  // the task's sensors, read from the bus
 };
@@ -131,7 +130,7 @@ Rig make_nao_can_rig(const Settings& s) {
   // no Simbody plant is built here.
   const sim::NaoPlantConstants k = sim::constants_from_tables(plant_config(s));
   auto parts = std::make_shared<NaoCanParts>();
-  auto joints_bus = open_can_joints(s.can.interface, s.can.first_node_id, sim::kNaoJoints, parts->joints);
+  auto joints_bus = open_can_joints(s.can.interface, s.can.first_node_id, sim::kNaoJoints);
   if (!parts->sensors.open(s.can.interface.c_str()))
     throw std::runtime_error("cannot open a second socket on CAN interface " + s.can.interface + " for the sensor frames");
   hal::can::ReceiveFilter filter;

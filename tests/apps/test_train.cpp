@@ -18,6 +18,9 @@
 #include "lsps/learner/store/rollout_log.hpp"
 #include "lsps/learner/store/run_folder.hpp"
 #include "lsps/apps/train.hpp"
+#ifdef LSPS_APPS_HAVE_HAL
+#include "lsps/hal/can/frame_socket.hpp"
+#endif
 #include "lsps/run/rollout_worker.hpp"
 
 #include <chrono>
@@ -370,6 +373,25 @@ TEST(Train, ASilentBusAtStartIsAClearErrorWithExitCode3) {
                 silent),
             kExitBackend);
 }
+
+#ifdef LSPS_APPS_HAVE_HAL
+// A CAN interface that cannot be opened, through the command: exit code 3 and hal's reason, named
+// with the interface (this machine's kernel has no CAN at all; in the VM bench, with vcan, the
+// reason is the missing interface). No run folder is left behind.
+TEST(Train, ACanInterfaceThatCannotBeOpenedIsAClearErrorWithExitCode3) {
+  const fs::path dir = fresh_dir("nocan");
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(cli({"train", "--task", "arm-ik", "--out", (dir / "r").string(), "--set", "run.backend=can", "--set",
+                 "can.interface=lsps-nosuch0"}),
+            kExitBackend);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("CAN interface lsps-nosuch0: "), std::string::npos) << err;
+  EXPECT_NE(err.find(lsps::hal::can::kernel_has_can() ? "no such CAN interface" : "this kernel has no SocketCAN"),
+            std::string::npos)
+      << err;
+  EXPECT_FALSE(fs::exists(dir / "r" / "rollouts.lsrl"));
+}
+#endif
 
 TEST(Train, BrokenInputGivesAClearMessageAndANonZeroExit) {
   const fs::path dir = fresh_dir("bad");

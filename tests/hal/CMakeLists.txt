@@ -1,6 +1,6 @@
 # hal/ and drive-emulator tests that need no kernel CAN (socketpair double, codec, log, plant).
 lsps_add_gtest(lsps_hal_unit_tests
-  SOURCES test_mit_protocol.cpp test_mit_codec.cpp test_socketpair_bus.cpp test_candump_log.cpp
+  SOURCES test_mit_protocol.cpp test_mit_codec.cpp test_socketpair_bus.cpp test_candump_log.cpp test_mit_joint_bus.cpp
           test_damped_inertia_plant.cpp
   LIBS lsps::hal lsps::drive_emulator
   TIMEOUT 120)

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -22,6 +23,7 @@
 #include "lsps/hal/can/candump_log.hpp"
 #include "lsps/hal/can/frame_socket.hpp"
 #include "lsps/hal/can/mit_codec.hpp"
+#include "lsps/hal/can/mit_joint_bus.hpp"
 #include "lsps/hal/can/socketcan_bus.hpp"
 #include "lsps/hal/clock.hpp"
 #include "lsps/rt/executor.hpp"
@@ -268,6 +270,61 @@ TEST(Vcan, ClosedLoopWithTheEmulatorAndTheWireMatchesTheSpec) {
   EXPECT_TRUE(seq_wire == seq_ours);
   emu.stop(SIGINT);
   EXPECT_EQ(log.dropped(), 0U);
+}
+
+// MitJointBus (the one-interface set-up lsps train's CAN rigs use) on vcan0 with node ids 5..7:
+// the emulator answers only those ids, so every joint OK proves the map; counter_fields names
+// what happened on the wire (the replies, a cansend frame of the wrong length, an error frame).
+TEST(Vcan, MitJointBusOpensTheInterfaceWithItsNodeIdsAndNamesItsCounters) {
+  can::MitJointBus missing;
+  const char* err = missing.open("vcan9", {3, 5, 0});
+  ASSERT_NE(err, nullptr);
+  EXPECT_NE(std::string(err).find("no such CAN interface"), std::string::npos) << err;
+
+  const std::string dir = tmp_dir(), ready = dir + "/emu-mjb.ready";
+  std::remove(ready.c_str());
+  Child emu(std::string(LSPS_DRIVE_EMU) + " --map vcan0:5-7 --mode lockstep --timeout-ms 10000 --ready-file " + ready);
+  ASSERT_TRUE(wait_for_file(ready, 10.0));
+  auto owner = std::make_shared<can::MitJointBus>();
+  ASSERT_EQ(owner->open("vcan0", {3, 5, 0}), nullptr);
+  std::shared_ptr<can::SocketCanBus> bus(owner, &owner->bus());
+  owner.reset();  // the bus keeps its socket and codec alive
+  ASSERT_EQ(bus->joints(), 3);
+  ASSERT_EQ(bus->send_special(can::SpecialCommand::kEnable), BusStatus::kOk);
+  JointCommand cmd;
+  JointState state;
+  cmd.joints = 3;
+  for (int j = 0; j < 3; ++j) {
+    cmd.joint[j].position_rad = 0.3;
+    cmd.joint[j].kp_Nm_per_rad = 20.0;
+    cmd.joint[j].kd_Nm_s_per_rad = 0.5;
+  }
+  const int cycles = 200;
+  for (int k = 0; k < cycles; ++k) {
+    ASSERT_EQ(bus->write(cmd), BusStatus::kOk);
+    ASSERT_EQ(bus->read(state, monotonic_ns() + 500'000'000), BusStatus::kOk) << "cycle " << k;
+  }
+  EXPECT_TRUE(state.all_ok());
+  EXPECT_NEAR(state.position_rad[2], 0.3, 2e-3) << "joint 2 is node 7 and it followed its command";
+  ASSERT_EQ(sh("cansend vcan0 000#0102030405060708"), 0);  // the reply id with 8 bytes
+  ASSERT_EQ(sh("cansend vcan0 20000040#0000000000000000"), 0);  // bus-off error frame
+  ::usleep(100000);
+  bus->write(cmd);
+  bus->read(state, monotonic_ns() + 500'000'000);
+  const auto f = can::counter_fields(*bus);
+  auto value = [&f](const char* name) -> std::uint64_t {
+    for (const auto& x : f)
+      if (std::strcmp(x.name, name) == 0) return x.value;
+    ADD_FAILURE() << name;
+    return ~0ULL;
+  };
+  EXPECT_GE(value("replies"), cycles * 3U);
+  EXPECT_EQ(value("wrong_length"), 1U);
+  EXPECT_EQ(value("malformed"), 1U);
+  EXPECT_EQ(value("error_frames"), 1U);
+  EXPECT_EQ(value("bus_off"), 1U);
+  EXPECT_EQ(value("kernel_drops"), 0U);
+  emu.stop(SIGINT);
 }
 
 TEST(Vcan, CansendMalformedFramesAreCountedAndIgnored) {

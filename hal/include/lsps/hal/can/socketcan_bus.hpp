@@ -84,6 +84,8 @@ class SocketCanBus final : public JointBus {
                    FrameTransport* const* transports) noexcept;
 
   int joints() const noexcept override { return joints_; }
+  // The interfaces init() was given (0 before it).
+  int interfaces() const noexcept { return codec_ != nullptr ? config_.interfaces : 0; }
   BusStatus write(const JointCommand& cmd) noexcept override;
   BusStatus read(JointState& state, std::int64_t deadline_ns) noexcept override;
   // Lifecycle: clears latched faults and sends the enable frame to every joint (their answers are
