@@ -48,6 +48,12 @@ TEST(MitJointBus, ABadJointMapIsRefusedBeforeAnySocketIsOpened) {
     EXPECT_NE(std::string(err).find(c.says), std::string::npos) << err;
     EXPECT_FALSE(b.socket().is_open());
   }
+  can::MitJointBus two;
+  can::SocketCanBusConfig two_interfaces;
+  two_interfaces.interfaces = 2;
+  const char* two_err = two.open("vcan0", {3, 1, 0}, two_interfaces);
+  ASSERT_NE(two_err, nullptr);
+  EXPECT_NE(std::string(two_err).find("one interface only"), std::string::npos) << two_err;
   can::MitJointBus last_id;  // 255 itself is a node id
   const char* err = last_id.open("vcan0", {5, 251, 0});
   if (err != nullptr) {

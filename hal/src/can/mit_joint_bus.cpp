@@ -6,7 +6,8 @@ namespace lsps::hal::can {
 
 const char* MitJointBus::open(const char* ifname, const MitJointMap& map, const SocketCanBusConfig& bus_config) noexcept {
   if (socket_.is_open()) return "MitJointBus: already open";
-  if (map.joints < 1 || map.joints > kMaxJoints) return "CAN joint map: joints must be in [1, kMaxJoints]";
+  if (bus_config.interfaces != 1) return "MitJointBus: one interface only (bus_config.interfaces must be 1)";
+  if (map.joints < 1 || map.joints > kMaxJoints) return "CAN joint map: joints must be in [1, hal::kMaxJoints]";
   if (map.first_node_id < 1 || map.first_node_id + map.joints - 1 > 255)
     return "CAN joint map: node ids first_node_id .. first_node_id + joints - 1 must lie in 1 .. 255";
   MitCodecConfig cc;
@@ -30,7 +31,6 @@ const char* MitJointBus::open(const char* ifname, const MitJointMap& map, const 
         return "cannot open the CAN interface (does it exist and is it up?)";
     }
   }
-  if (bus_config.interfaces != 1) return "MitJointBus: one interface only (bus_config.interfaces must be 1)";
   FrameTransport* transports[1] = {&socket_};
   if (const char* err = bus_.init(bus_config, codec_, transports)) {
     socket_.close();
